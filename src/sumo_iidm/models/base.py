@@ -1,0 +1,65 @@
+"""What every model module shares: parameter checks and the vectorising helper."""
+
+import dataclasses
+import math
+
+import numba
+import numpy as np
+
+from ..errors import ParameterError
+
+KMH = 1.0 / 3.6  # km/h -> m/s
+
+
+def require(condition: bool, name: str, message: str) -> None:
+    if not condition:
+        raise ParameterError(f"model parameter {name} {message}")
+
+
+def require_positive(params, *names: str) -> None:
+    for name in names:
+        value = getattr(params, name)
+        require(math.isfinite(value) and value > 0, name, f"must be > 0 (got {value})")
+
+
+def require_non_negative(params, *names: str) -> None:
+    for name in names:
+        value = getattr(params, name)
+        require(math.isfinite(value) and value >= 0, name, f"must be >= 0 (got {value})")
+
+
+def require_probability(params, *names: str) -> None:
+    for name in names:
+        value = getattr(params, name)
+        require(0.0 <= value <= 1.0, name, f"must lie in [0, 1] (got {value})")
+
+
+def with_overrides(params, overrides: dict):
+    """A copy of `params` with `overrides` applied; unknown names are rejected."""
+    fields = {f.name: f for f in dataclasses.fields(params)}
+    clean = {}
+    for key, value in overrides.items():
+        if key not in fields:
+            known = ", ".join(fields)
+            raise ParameterError(
+                f"unknown parameter {key!r} for model {params.NAME} (known: {known})"
+            )
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ParameterError(f"model parameter {key} must be a number (got {value!r})")
+        clean[key] = float(value)
+    new = dataclasses.replace(params, **clean)
+    new.validate()
+    return new
+
+
+def vectorise(acceleration):
+    """An array version of a scalar njit acceleration kernel, compiled once per kernel."""
+
+    @numba.njit(cache=False)
+    def accelerations(v, d, dv, T, P):
+        out = np.empty(v.shape[0])
+        for i in range(v.shape[0]):
+            out[i] = acceleration(v[i], d[i], dv[i], T[i], P)
+        return out
+
+    return accelerations

@@ -1,0 +1,71 @@
+"""2D-IDM of Jiang et al. (2014): the IDM with a stochastic desired time gap.
+
+Equations (1), (2) and (3) of the paper. Defaults are those of the Fig. 1 caption.
+"""
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numba
+import numpy as np
+
+from .base import KMH, require_non_negative, require_positive, require_probability, vectorise
+from .iidm2d import desired_gap
+
+STOCHASTIC = True
+
+
+@dataclass(frozen=True)
+class Params:
+    NAME: ClassVar[str] = "2d-idm"
+    v_max_kmh: float = 120.0
+    a_max: float = 0.73  # m/s^2
+    b: float = 1.67  # m/s^2
+    d0: float = 2.0  # m
+    T1: float = 0.5  # s; time gaps are T1 + r*T2
+    T2: float = 1.9  # s
+    p: float = 0.015
+    L_veh: float = 5.0  # m
+
+    def validate(self) -> None:
+        require_positive(self, "v_max_kmh", "a_max", "b", "L_veh")
+        require_non_negative(self, "d0", "T1", "T2")
+        require_probability(self, "p")
+
+    def kernel(self) -> tuple:
+        return (
+            self.v_max_kmh * KMH,
+            self.a_max,
+            self.b,
+            self.d0,
+            self.T1,
+            self.T2,
+            self.p,
+            0.5 / np.sqrt(self.a_max * self.b),  # 1/(2 sqrt(a_max b)), eq. (2)
+            3.6 / self.v_max_kmh,  # 1/v_max
+        )
+
+
+@numba.njit(cache=True)
+def acceleration(v, d, dv, T, P):
+    """Equation (1) with the desired gap of equation (2)."""
+    _, a_max, _, d0, _, _, _, inv_2sqrt_ab, inv_v_max = P
+    z = desired_gap(v, dv, T, d0, inv_2sqrt_ab) / d
+    r = v * inv_v_max
+    r2 = r * r
+    return a_max * (1.0 - r2 * r2 - z * z)
+
+
+@numba.njit(cache=True)
+def switch_probability(v, P):
+    """Equation (3): the time gap is redrawn with probability p each step."""
+    return P[6]
+
+
+@numba.njit(cache=True)
+def new_time_gap(v, r, P):
+    """Equation (3): T1 + r*T2."""
+    return P[4] + r * P[5]
+
+
+accelerations = vectorise(acceleration)

@@ -1,0 +1,107 @@
+"""2D-IIDM, the improved two-dimensional IDM of Tian, Jiang, Li, Treiber et al.
+
+Equations (2), (4) and (5) of the paper. Defaults are the Section 3 parameters.
+Speeds are m/s inside the kernels; the parameter set names non-SI units explicitly.
+"""
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numba
+import numpy as np
+
+from .base import (
+    KMH,
+    require,
+    require_non_negative,
+    require_positive,
+    require_probability,
+    vectorise,
+)
+
+STOCHASTIC = True
+
+
+@dataclass(frozen=True)
+class Params:
+    NAME: ClassVar[str] = "2d-iidm"
+    v_max_kmh: float = 120.0
+    v_c_kmh: float = 50.4
+    a_max: float = 0.8  # m/s^2
+    b: float = 1.5  # m/s^2
+    d0: float = 2.0  # m
+    T1: float = 0.5  # s; low-speed time gaps are T1 + r*T2
+    T2: float = 1.9  # s
+    T3: float = 0.9  # s; high-speed time gaps are T3 + r*T4
+    T4: float = 1.5  # s
+    p1: float = 0.015
+    p2: float = 0.015
+    L_veh: float = 5.0  # m
+
+    def validate(self) -> None:
+        require_positive(self, "v_max_kmh", "v_c_kmh", "a_max", "b", "L_veh")
+        require_non_negative(self, "d0", "T1", "T2", "T3", "T4")
+        require_probability(self, "p1", "p2")
+        require(
+            self.v_c_kmh < self.v_max_kmh,
+            "v_c_kmh",
+            f"must be below v_max_kmh ({self.v_c_kmh} >= {self.v_max_kmh})",
+        )
+
+    def kernel(self) -> tuple:
+        """The parameters in SI, in the order the kernels unpack them."""
+        return (
+            self.v_max_kmh * KMH,
+            self.v_c_kmh * KMH,
+            self.a_max,
+            self.b,
+            self.d0,
+            self.T1,
+            self.T2,
+            self.T3,
+            self.T4,
+            self.p1,
+            self.p2,
+            0.5 / np.sqrt(self.a_max * self.b),  # 1/(2 sqrt(a_max b)), eq. (2)
+            3.6 / self.v_max_kmh,  # 1/v_max: the kernels multiply rather than divide
+        )
+
+
+@numba.njit(cache=True)
+def desired_gap(v, dv, T, d0, inv_2sqrt_ab):
+    """Equation (2); dv is the leader's speed minus the follower's."""
+    return max(v * T - v * dv * inv_2sqrt_ab, 0.0) + d0
+
+
+@numba.njit(cache=True)
+def acceleration(v, d, dv, T, P):
+    """Equation (4): the acceleration at speed v, bumper gap d and speed difference dv."""
+    _, v_c, a_max, b, d0, _, _, _, _, _, _, inv_2sqrt_ab, inv_v_max = P
+    d_desired = desired_gap(v, dv, T, d0, inv_2sqrt_ab)
+    z = d_desired / d
+    interaction = 1.0 - z * z
+    if d_desired <= d:
+        r = v * inv_v_max
+        r2 = r * r
+        return a_max * (1.0 - r2 * r2) * interaction
+    if v <= v_c:
+        return a_max * interaction
+    # Defensive driving above v_c: brake at least with b when closer than desired.
+    return min(a_max * interaction, -b)
+
+
+@numba.njit(cache=True)
+def switch_probability(v, P):
+    """Equation (5): the chance per step that the time gap is redrawn, p1 or p2 by speed."""
+    return P[9] if v <= P[1] else P[10]
+
+
+@numba.njit(cache=True)
+def new_time_gap(v, r, P):
+    """Equation (5): T1 + r*T2 at or below v_c, T3 + r*T4 above it."""
+    if v <= P[1]:
+        return P[5] + r * P[6]
+    return P[7] + r * P[8]
+
+
+accelerations = vectorise(acceleration)

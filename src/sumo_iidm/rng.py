@@ -1,0 +1,80 @@
+"""Counter-based random numbers keyed by (seed, vehicle id, step, stream).
+
+A draw is a pure function of its key, so a vehicle's random numbers do not depend on which
+other vehicles exist, on their order, or on the backend that asks. This is what makes runs
+reproducible bit for bit, lets a SUMO run match the reference engine exactly, and makes the
+light-cone truncation of the open road exact.
+
+The generator is SplitMix64 (Steele, Lea & Flood 2014) evaluated at a counter: the key
+(seed, vehicle id) selects a 64-bit stream origin, and (step, stream) indexes into it.
+"""
+
+import numba
+import numpy as np
+
+# Streams. Equations (3) and (5) need r1 (switch or not) and r (the new time gap).
+R1 = 0
+R = 1
+RUBBERNECK = 2  # Section 3.2: does the vehicle rubberneck this step?
+INIT = 3  # the initial time gap, drawn once at step 0
+N_STREAMS = 4
+
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_M1 = np.uint64(0xBF58476D1CE4E5B9)
+_M2 = np.uint64(0x94D049BB133111EB)
+_S30 = np.uint64(30)
+_S27 = np.uint64(27)
+_S31 = np.uint64(31)
+_S11 = np.uint64(11)
+_TO_UNIT = 1.0 / 9007199254740992.0  # 2**-53
+
+
+@numba.njit(cache=True, inline="always")
+def _mix(z):
+    z = (z ^ (z >> _S30)) * _M1
+    z = (z ^ (z >> _S27)) * _M2
+    return z ^ (z >> _S31)
+
+
+@numba.njit(cache=True)
+def vehicle_key(seed, vid):
+    """The 64-bit stream origin of one vehicle; cache it, it is all a draw needs."""
+    s = _mix(np.uint64(seed) * _GOLDEN + _GOLDEN)
+    return _mix(s ^ (np.uint64(vid) * _M2 + _GOLDEN))
+
+
+@numba.njit(cache=True, inline="always")
+def offset(step, stream):
+    """The part of a draw's counter that all vehicles share: hoist it out of vehicle loops."""
+    counter = np.uint64(step) * np.uint64(N_STREAMS) + np.uint64(stream) + np.uint64(1)
+    return counter * _GOLDEN
+
+
+@numba.njit(cache=True, inline="always")
+def draw_at(key, off):
+    """`draw` given `offset(step, stream)`."""
+    # Through int64: the 53-bit value fits, and signed conversion is one instruction.
+    return np.float64(np.int64(_mix(key + off) >> _S11)) * _TO_UNIT
+
+
+@numba.njit(cache=True, inline="always")
+def draw(key, step, stream):
+    """Uniform in [0, 1) for (vehicle key, step, stream); 53 random bits."""
+    return draw_at(key, offset(step, stream))
+
+
+@numba.njit(cache=True)
+def vehicle_keys(seed, vids):
+    out = np.empty(vids.shape[0], dtype=np.uint64)
+    for i in range(vids.shape[0]):
+        out[i] = vehicle_key(seed, vids[i])
+    return out
+
+
+@numba.njit(cache=True)
+def draws(keys, step, stream):
+    """Vectorised `draw` over an array of vehicle keys."""
+    out = np.empty(keys.shape[0])
+    for i in range(keys.shape[0]):
+        out[i] = draw(keys[i], step, stream)
+    return out
