@@ -1,0 +1,52 @@
+"""The `sumo-iidm` command: parse, call the library, report.
+
+Each subcommand lives in the module that owns its work and exposes `register(subparsers)`,
+which adds its parser and sets `handler`. A handler returns the exit code.
+Bad input (`InputError`) is one line on stderr and exit code 2; a failed run (`RunError`)
+is one line and exit code 1. Neither prints a traceback.
+"""
+
+import argparse
+import importlib
+import sys
+
+from .errors import InputError, RunError
+
+# Modules that contribute subcommands, in the order `--help` lists them.
+COMMANDS = (
+    "sumo_iidm.commands",
+    "sumo_iidm.validation.commands",
+)
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # argparse's usage errors are bad input too
+        print(f"sumo-iidm: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="sumo-iidm", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for name in COMMANDS:
+        importlib.import_module(name).register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.handler(args) or 0)
+    except InputError as exc:
+        print(f"sumo-iidm: {exc}", file=sys.stderr)
+        return 2
+    except RunError as exc:
+        print(f"sumo-iidm: run failed: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("sumo-iidm: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
