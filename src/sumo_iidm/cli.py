@@ -29,7 +29,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="sumo-iidm", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name in COMMANDS:
-        importlib.import_module(name).register(sub)
+        try:
+            module = importlib.import_module(name)
+        except ModuleNotFoundError as exc:
+            if exc.name != name:
+                raise
+            continue  # a command module that is not part of this build
+        module.register(sub)
     return parser
 
 
@@ -44,8 +50,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"sumo-iidm: run failed: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
-        print("sumo-iidm: interrupted", file=sys.stderr)
-        return 130
+        print(
+            "sumo-iidm: interrupted: the outputs so far are kept, marked incomplete",
+            file=sys.stderr,
+        )
+        return 1
 
 
 if __name__ == "__main__":

@@ -94,6 +94,8 @@ def _compile(model):
     new_time_gap = model.new_time_gap
     stochastic = model.STOCHASTIC
 
+    # Not cached on disk: every model's closure has the same name and line, and numba's
+    # cache index could hand one model's loop to another with the same signature.
     @numba.njit(cache=False)
     def advance(
         x,

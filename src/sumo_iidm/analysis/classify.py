@@ -1,0 +1,222 @@
+"""Traffic states and patterns read off the space-time speed field, in Kerner's spirit.
+
+Per cell (`classify_cells`), every cell of a `Field` gets one of
+
+- ``J`` wide moving jam: the cell belongs to a *tracked* region of very low speed
+  (below `Thresholds.v_jam_kmh`) whose downstream front moves upstream at a nearly
+  constant speed inside `Thresholds.jam_front_band_kmh` for at least
+  `Thresholds.jam_min_duration_s`. Kerner's characteristic jam-front speed is about
+  -15 km/h; the band is wide (-25..-8 km/h by default) because the value is model
+  specific (2D-IIDM's jams move at about -12 km/h). Because the criterion is the front's
+  motion and not the speed alone, a jam keeps its label while it passes through free flow,
+  synchronized flow or the bottleneck, and a low-speed region pinned at a bottleneck is
+  *not* a wide moving jam.
+- ``S`` synchronized flow: congested (mean speed below `Thresholds.v_free_kmh`) but not part
+  of a wide moving jam. Its downstream front is typically fixed at a bottleneck.
+  2D-IIDM's synchronized flow on the ring settles near its critical speed
+  v_c = 50.4 km/h, well below the free-flow threshold of 80 km/h (v_max = 120 km/h).
+- ``F`` free flow: mean speed at or above `Thresholds.v_free_kmh`.
+- ``-`` no vehicle in the cell (e.g. upstream of the platoon tail on the open road).
+
+Front tracking. Each time row of the low-speed mask is cut into runs of adjacent cells
+(single-cell gaps are closed first, so that one noisy cell does not split a jam; on a ring
+runs wrap across x = L). Runs of consecutive rows that touch (8-connectivity) are linked
+into tracks, greedily by the smallest jump of the downstream front, so that a jam that
+splits off a pinned low-speed region (the pinch region of a general pattern) starts a track
+of its own instead of inheriting the fixed front of its parent. The downstream front of a
+track, unwrapped on the ring, is fitted with a straight line in time: the slope is the
+front speed and R^2 (at least `Thresholds.jam_min_r2`) measures that it is nearly
+constant.
+
+Per run (`classify_run`):
+
+- ring -> phase in {F, S, J, F+J, S+J}, from the last `Thresholds.late_fraction` of the
+  run. "+J" when at least `Thresholds.jam_presence` of the late time rows hold wide moving
+  jam cells; the rest of the road is F if the median speed of its (non-jam) cells is at
+  least `v_free_kmh`, else S. The phase is "J" alone when jam cells are at least
+  `Thresholds.jam_only_fraction` of the late cells.
+- open road -> pattern in {free, WSP, LSP, MSP, GP, DGP}, over the whole run:
+  ``free`` when the largest congested (S or J) region is negligible; with wide moving jams,
+  ``GP`` when at least `gp_min_jams` jams emerge and one of them emerges in the second half
+  of the congested period (jams keep emerging), else ``DGP`` (a single or few jams that
+  emerge and leave, with the synchronized flow remaining at the bottleneck); without jams,
+  ``MSP`` when the downstream front of the synchronized region moves upstream away from the
+  bottleneck, ``WSP`` when its upstream front keeps moving upstream (or reaches the upstream
+  edge of the window), else ``LSP``.
+"""
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import pandas as pd
+from scipy import ndimage
+
+from .field import Field, speed_field
+
+EMPTY, FREE, SYNC, JAM = 0, 1, 2, 3
+LABELS = {EMPTY: "-", FREE: "F", SYNC: "S", JAM: "J"}
+KMH = 3.6
+
+
+@dataclass(frozen=True)
+class Thresholds:
+    """The documented criteria; all speeds in km/h (defaults for v_max = 120 km/h)."""
+
+    v_free_kmh: float = 80.0  # at or above: free flow
+    v_jam_kmh: float = 15.0  # below: candidate for a wide moving jam (very low speed)
+    jam_front_band_kmh: tuple[float, float] = (-25.0, -8.0)  # downstream-front speed of a jam
+    jam_min_duration_s: float = 120.0  # a wide moving jam is tracked at least this long
+    jam_min_r2: float = 0.8  # straightness of the downstream-front trajectory
+    jam_max_front_jump_cells: int = 3  # a larger front jump between rows ends a track link
+    # ring phase
+    late_fraction: float = 0.5  # the phase is what the last half of the run settles to
+    jam_presence: float = 0.5  # share of late rows holding jam cells for "+J"
+    jam_only_fraction: float = 0.6  # share of late cells in jams for the pure "J" phase
+    # open-road pattern
+    free_max_congested_fraction: float = 0.01  # largest congested region below this: free
+    congested_min_duration_s: float = 300.0  # ...or shorter than this: free
+    gp_min_jams: int = 2
+    front_moving_kmh: float = 1.0  # a front slower than this is fixed
+    wsp_min_travel_m: float = 1000.0  # net upstream travel of the upstream front for WSP
+    msp_min_detach_m: float = 500.0  # MSP's downstream front ends this far upstream
+    bottleneck_tolerance_m: float = 500.0  # "at the bottleneck"
+
+
+@dataclass
+class JamTrack:
+    rows: np.ndarray  # time rows of the track
+    front_col: np.ndarray  # unwrapped downstream front, in columns (cell edges)
+    cells: list  # (row, start, end) runs, end exclusive, columns possibly wrapped
+    front_speed_kmh: float = np.nan
+    r2: float = np.nan
+    is_jam: bool = False
+
+
+@dataclass
+class CellClasses:
+    labels: np.ndarray  # (nt, nx) of EMPTY, FREE, SYNC, JAM
+    tracks: list  # JamTrack, every tracked low-speed region (accepted or not)
+    field: Field
+    periodic: bool
+
+    @property
+    def jams(self) -> list:
+        return [tr for tr in self.tracks if tr.is_jam]
+
+    def as_text(self) -> np.ndarray:
+        return np.vectorize(LABELS.get)(self.labels)
+
+
+def _close_gaps(mask: np.ndarray, periodic: bool) -> np.ndarray:
+    """Fill single cells between two low-speed cells of the same row."""
+    if periodic:
+        left, right = np.roll(mask, 1, axis=1), np.roll(mask, -1, axis=1)
+    else:
+        pad = np.zeros((mask.shape[0], 1), dtype=bool)
+        left = np.hstack([pad, mask[:, :-1]])
+        right = np.hstack([mask[:, 1:], pad])
+    return mask | (left & right)
+
+
+def _runs(row: np.ndarray, periodic: bool) -> list[tuple[int, int]]:
+    """Runs of True as [start, end); on a ring a run across the seam has end > nx."""
+    nx = row.size
+    d = np.diff(np.concatenate(([0], row.astype(np.int8), [0])))
+    runs = list(zip(np.flatnonzero(d == 1).tolist(), np.flatnonzero(d == -1).tolist()))
+    if periodic and len(runs) > 1 and runs[0][0] == 0 and runs[-1][1] == nx:
+        first, last = runs.pop(0), runs.pop()
+        runs.append((last[0], first[1] + nx))
+    return runs
+
+
+def _shift_near(run: tuple[int, int], ref: float, nx: int, periodic: bool) -> int:
+    """Whole turns to add to a run so that its downstream end is nearest `ref` (ring)."""
+    if not periodic:
+        return 0
+    return int(np.round((ref - run[1]) / nx)) * nx
+
+
+def _track(mask: np.ndarray, periodic: bool, max_jump: int) -> list[JamTrack]:
+    nx = mask.shape[1]
+    active: list[dict] = []  # tracks still open: rows, fronts, cells
+    done: list[dict] = []
+    for i in range(mask.shape[0]):
+        runs = _runs(mask[i], periodic)
+        pairs = []
+        for k, tr in enumerate(active):
+            ref = tr["front"][-1]
+            for j, run in enumerate(runs):
+                s = _shift_near(run, ref, nx, periodic)
+                start, end = run[0] + s, run[1] + s
+                lo, hi = tr["span"]
+                # touching the previous row's run (diagonal contact counts) and a front that
+                # does not jump: the same object one time step later
+                if start <= hi and lo <= end and abs(end - ref) <= max_jump:
+                    pairs.append((abs(end - ref), k, j, start, end))
+        pairs.sort()
+        used_t, used_r, nxt = set(), set(), []
+        for _, k, j, start, end in pairs:
+            if k in used_t or j in used_r:
+                continue
+            used_t.add(k)
+            used_r.add(j)
+            tr = active[k]
+            tr["rows"].append(i)
+            tr["front"].append(end)
+            tr["span"] = (start, end)
+            tr["cells"].append((i, start, end))
+            nxt.append(tr)
+        done.extend(tr for k, tr in enumerate(active) if k not in used_t)
+        for j, run in enumerate(runs):
+            if j not in used_r:
+                nxt.append({"rows": [i], "front": [run[1]], "span": run, "cells": [(i, *run)]})
+        active = nxt
+    done.extend(active)
+    return [
+        JamTrack(np.array(tr["rows"]), np.array(tr["front"], dtype=float), tr["cells"])
+        for tr in done
+    ]
+
+
+def _fit(t: np.ndarray, x: np.ndarray) -> tuple[float, float]:
+    """Least-squares slope of x(t) and its R^2 (NaN with fewer than 3 points)."""
+    if t.size < 3 or np.ptp(t) == 0:
+        return np.nan, np.nan
+    slope, icept = np.polyfit(t, x, 1)
+    ss = np.sum((x - x.mean()) ** 2)
+    r2 = 1.0 - np.sum((x - (slope * t + icept)) ** 2) / ss if ss > 0 else 0.0
+    return float(slope), float(r2)
+
+
+def classify_cells(
+    field: Field, periodic: bool, thresholds: Thresholds | None = None
+) -> CellClasses:
+    """Label every cell F, S, J or empty; see the module docstring for the criteria."""
+    th = thresholds or Thresholds()
+    v = field.speed_kmh
+    nt, nx = v.shape
+    dx = float(field.x_edges[1] - field.x_edges[0])
+    tc = field.t
+    occupied = ~np.isnan(v)
+    low = np.where(occupied, v, np.inf) < th.v_jam_kmh
+    low = _close_gaps(low, periodic) & occupied
+    tracks = _track(low, periodic, th.jam_max_front_jump_cells)
+
+    labels = np.full((nt, nx), EMPTY, dtype=np.int8)
+    labels[occupied] = np.where(v[occupied] >= th.v_free_kmh, FREE, SYNC)
+    lo, hi = th.jam_front_band_kmh
+    for tr in tracks:
+        t = tc[tr.rows]
+        slope, tr.r2 = _fit(t, tr.front_col * dx)
+        tr.front_speed_kmh = slope * KMH
+        duration = (tr.rows[-1] - tr.rows[0] + 1) * (tc[1] - tc[0] if nt > 1 else 0.0)
+        tr.is_jam = bool(
+            duration >= th.jam_min_duration_s
+            and lo <= tr.front_speed_kmh <= hi
+            and tr.r2 >= th.jam_min_r2
+        )
+        if tr.is_jam:
+            for i, start, end in tr.cells:
+                cols = np.arange(start, end) % nx if periodic else np.arange(start, end)
+                labels[i, cols] = np.where(occupied[i, cols], JAM, EMPTY)
+    return CellClasses(labels, tracks, field, periodic)

@@ -1,0 +1,85 @@
+"""The `run` and `detectors` subcommands."""
+
+import json
+import sys
+from pathlib import Path
+
+from . import run as run_mod
+from .errors import InputError
+from .scenario import load
+
+
+def add_scenario_arguments(p) -> None:
+    """The arguments every command that runs a scenario shares."""
+    p.add_argument("scenario", help="a scenario TOML file, or a bundled name (ring, open-road…)")
+    p.add_argument("--backend", default="reference", choices=run_mod.BACKENDS)
+    p.add_argument("--model", help="model name, e.g. 2d-iidm, 2d-idm, idm, iidm, sumo-krauss")
+    p.add_argument("--seed", type=int, help="the run's seed (run.seed)")
+    p.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a scenario key, e.g. --set traffic.density_veh_km=31 (repeatable)",
+    )
+
+
+def scenario_from_args(args):
+    extra = {}
+    if args.model:
+        extra["model.name"] = args.model
+    if args.seed is not None:
+        if args.seed < 0:
+            raise InputError("--seed must be a non-negative integer")
+        extra["run.seed"] = args.seed
+    return load(args.scenario, args.overrides, extra)
+
+
+def register(sub) -> None:
+    p = sub.add_parser("run", help="run one scenario")
+    add_scenario_arguments(p)
+    p.add_argument("--gui", action="store_true", help="open sumo-gui (SUMO backend)")
+    p.add_argument("--out", required=True, type=Path, help="output directory")
+    p.set_defaults(handler=_run)
+
+    p = sub.add_parser("detectors", help="a run's detector XML as a table")
+    p.add_argument("run_dir", type=Path)
+    p.add_argument("--format", choices=("csv", "parquet"), default="csv")
+    p.add_argument("--out", type=Path, help="output file (default: RUN_DIR/detectors.FORMAT)")
+    p.set_defaults(handler=_detectors)
+
+
+def _run(args) -> int:
+    sc = scenario_from_args(args)
+    summary = run_mod.run(sc, args.out, backend=args.backend, gui=args.gui)
+    stats = summary["stats"]
+    speed = stats["mean_speed_kmh"]
+    print(
+        f"{sc.name}: {summary['model']} on {summary['backend']}, {summary['n_vehicles']} "
+        f"vehicles, {summary['steps']} steps in {summary['step_wall_s']:.1f} s; "
+        f"mean speed {speed if speed is None else round(speed, 1)} km/h, "
+        f"flow {stats['flow_veh_h']:.0f} veh/h -> {args.out}"
+    )
+    return 0
+
+
+def _detectors(args) -> int:
+    from .record.detector_table import read_run_detectors
+
+    table = read_run_detectors(args.run_dir)
+    out = args.out or args.run_dir / f"detectors.{args.format}"
+    if args.format == "csv":
+        table.to_csv(out, index=False)
+    else:
+        table.to_parquet(out, index=False)
+    print(f"{len(table)} intervals -> {out}", file=sys.stderr)
+    return 0
+
+
+def summary_of(run_dir: Path) -> dict:
+    path = Path(run_dir) / "summary.json"
+    try:
+        return json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError):
+        raise InputError(f"{run_dir} has no readable summary.json") from None
