@@ -15,7 +15,7 @@ from .scenario import Scenario
 def vehicle_count(sc: Scenario) -> int:
     if sc.setup == "platoon":
         return sc.platoon.vehicles
-    return int(round(sc.traffic.density_veh_km * sc.road.length_m / 1000.0))
+    return round(sc.traffic.density_veh_km * sc.road.length_m / 1000.0)
 
 
 def initial_positions(sc: Scenario) -> tuple[np.ndarray, np.ndarray]:

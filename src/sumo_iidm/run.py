@@ -36,11 +36,11 @@ def versions() -> dict:
     import numpy
 
     out = {"sumo_iidm": __version__, "numpy": numpy.__version__, "numba": numba.__version__}
-    try:
-        from importlib.metadata import version
+    from importlib.metadata import PackageNotFoundError, version
 
+    try:
         out["sumo"] = version("eclipse-sumo")
-    except Exception:  # SUMO is optional for the reference backend
+    except PackageNotFoundError:  # SUMO is optional for the reference backend
         out["sumo"] = None
     return out
 
@@ -131,8 +131,8 @@ def run(
 
     dt = sc.run.step_s
     steps = sc.steps
-    record_every = int(round(sc.output.record_every_s / dt))
-    period = int(round(sc.output.detector_period_s / dt))
+    record_every = round(sc.output.record_every_s / dt)
+    period = round(sc.output.detector_period_s / dt)
     chunk = math.gcd(record_every, period)
     ring = sc.road.length_m if sc.setup == "ring" else 0.0
     lo, hi = sc.output.region_m

@@ -27,7 +27,7 @@ def read_e1(path: Path) -> pd.DataFrame:
     try:
         for iv in sumolib.xml.parse_fast(str(path), "interval", list(COLUMNS)):
             rows.append([getattr(iv, c) for c in COLUMNS])
-    except Exception as exc:  # sumolib raises plain exceptions on broken XML
+    except (OSError, ValueError, SyntaxError) as exc:  # what a broken file raises
         raise InputError(f"cannot read detector file {path}: {exc}") from None
     table = pd.DataFrame(rows, columns=list(COLUMNS))
     for c in COLUMNS:

@@ -39,7 +39,7 @@ class LoopDetectors:
         self.begin = 0.0
         self._now = [_Interval() for _ in self.positions]
         # Per loop: vehicle id -> [entry time, time from which occupancy is not yet counted].
-        self._on = [dict() for _ in self.positions]
+        self._on = [{} for _ in self.positions]
         self._file = open(path, "w", encoding="utf-8")  # noqa: SIM115 - closed in finish()
         self._file.write(
             '<?xml version="1.0" encoding="UTF-8"?>\n'

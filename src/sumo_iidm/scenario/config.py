@@ -90,7 +90,7 @@ class Scenario:
 
     @property
     def steps(self) -> int:
-        return int(round(self.run.duration_s / self.run.step_s))
+        return round(self.run.duration_s / self.run.step_s)
 
 
 _SECTIONS = {
@@ -217,7 +217,6 @@ def _kind(default) -> str:
 def resolve(sc: Scenario) -> Scenario:
     """Fill in set-up dependent defaults and check that the scenario makes sense."""
     p = sc.params  # validates the model parameters (names the bad one)
-    v_max = p.v_max_kmh / 3.6
     defaults = {"ring": 5000.0, "open_road": 700_000.0, "platoon": 30_000.0}
     if sc.road.length_m is None:
         sc.road.length_m = defaults[sc.setup]
