@@ -185,14 +185,14 @@ def pair_segments(
             f"{run.path}: pair {pair} needs column(s) {', '.join(missing)}, "
             f"absent from the file (usable pairs: {_list(run.pairs())})"
         )
-    max_samples = int(round(max_gap_s / run.dt))
+    max_samples = round(max_gap_s / run.dt)
     gap_raw = run.spacing[pair].copy()
     gap_raw[gap_raw <= 0.0] = np.nan  # sensor error, see the module docstring
     v_l, _ = fill_short_gaps(run.speed[pair], max_samples)
     v_f, v_rec = fill_short_gaps(run.speed[pair + 1], max_samples)
     gap, g_rec = fill_short_gaps(gap_raw, max_samples)
     usable = np.isfinite(v_l) & np.isfinite(v_f) & np.isfinite(gap)
-    min_samples = int(round(min_duration_s / run.dt)) + 1
+    min_samples = round(min_duration_s / run.dt) + 1
     segments = []
     for s, e in _true_runs(usable):
         if e - s < min_samples:

@@ -42,6 +42,6 @@ def coverage(recorded: np.ndarray, b: Band, mask: np.ndarray, atol: float = ATOL
     return float(inside(recorded, b, atol)[mask].sum() / n) if n else float("nan")
 
 
-def rmse(simulated: np.ndarray, recorded: np.ndarray, mask: np.ndarray) -> float:
-    err = (simulated - recorded)[mask]
+def rmse(simulated: np.ndarray, recorded: np.ndarray, mask: np.ndarray | None = None) -> float:
+    err = simulated - recorded if mask is None else (simulated - recorded)[mask]
     return float(np.sqrt(np.mean(err * err))) if err.size else float("nan")

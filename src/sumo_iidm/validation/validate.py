@@ -6,7 +6,7 @@ seed..seed+runs-1, the same for every pair: common random numbers). Each usable 
 pair (see `data.openacc`) is its own lead-vehicle problem; a pair's scores pool its segments.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
@@ -98,8 +98,6 @@ def _mean(values) -> float:
 
 
 def _params_dict(params) -> dict:
-    from dataclasses import asdict
-
     return asdict(params)
 
 
@@ -148,19 +146,17 @@ def evaluate_pair(
         widths_v.append(bv.width[mv])
         widths_g.append(bg.width[mg])
     cat = np.concatenate
-    every_v = np.ones(sum(map(len, rec_v)), dtype=bool)
-    every_g = np.ones(sum(map(len, rec_g)), dtype=bool)
     return PairResult(
         pair=pair,
         segments=results,
         speed_coverage=float(cat(in_v).mean()),
         gap_coverage=float(cat(in_g).mean()),
-        rmse_speed_ms=metrics.rmse(cat(med_v), cat(rec_v), every_v),
-        rmse_gap_m=metrics.rmse(cat(med_g), cat(rec_g), every_g),
+        rmse_speed_ms=metrics.rmse(cat(med_v), cat(rec_v)),
+        rmse_gap_m=metrics.rmse(cat(med_g), cat(rec_g)),
         mean_speed_band_ms=float(cat(widths_v).mean()),
         mean_gap_band_m=float(cat(widths_g).mean()),
-        n_speed_samples=int(every_v.size),
-        n_gap_samples=int(every_g.size),
+        n_speed_samples=int(cat(in_v).size),
+        n_gap_samples=int(cat(in_g).size),
         collisions=collisions,
     )
 
