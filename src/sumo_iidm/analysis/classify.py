@@ -220,3 +220,231 @@ def classify_cells(
                 cols = np.arange(start, end) % nx if periodic else np.arange(start, end)
                 labels[i, cols] = np.where(occupied[i, cols], JAM, EMPTY)
     return CellClasses(labels, tracks, field, periodic)
+
+
+def _jam_summary(cc: CellClasses, limit: int = 50) -> list[dict]:
+    f = cc.field
+    dx = float(f.x_edges[1] - f.x_edges[0])
+    dt = float(f.t_edges[1] - f.t_edges[0])
+    out = []
+    for tr in sorted(cc.jams, key=lambda tr: tr.rows[0])[:limit]:
+        widths = np.array([end - start for _, start, end in tr.cells]) * dx
+        out.append(
+            {
+                "t_start_s": float(f.t_edges[tr.rows[0]]),
+                "t_end_s": float(f.t_edges[tr.rows[-1]] + dt),
+                "front_speed_kmh": float(tr.front_speed_kmh),
+                "front_r2": float(tr.r2),
+                "front_start_m": float(f.x_edges[0] + tr.front_col[0] * dx),
+                "front_end_m": float(f.x_edges[0] + tr.front_col[-1] * dx),
+                "mean_width_m": float(widths.mean()),
+            }
+        )
+    return out
+
+
+def _fractions(labels: np.ndarray) -> dict:
+    n = max(1, int(np.count_nonzero(labels != EMPTY)))
+    return {LABELS[c]: float(np.count_nonzero(labels == c) / n) for c in (FREE, SYNC, JAM)}
+
+
+def _speed_stats(v: np.ndarray) -> dict:
+    v = v[~np.isnan(v)]
+    if v.size == 0:
+        return {"mean_speed_kmh": None, "median_speed_kmh": None, "min_speed_kmh": None}
+    return {
+        "mean_speed_kmh": float(v.mean()),
+        "median_speed_kmh": float(np.median(v)),
+        "min_speed_kmh": float(v.min()),
+    }
+
+
+def ring_phase(cc: CellClasses, th: Thresholds) -> dict:
+    """The phase the ring settles to: F, S, J, F+J or S+J (last `late_fraction` of rows)."""
+    nt = cc.labels.shape[0]
+    i0 = min(nt - 1, int(np.floor(nt * (1.0 - th.late_fraction))))
+    lab = cc.labels[i0:]
+    v = cc.field.speed_kmh[i0:]
+    jam_rows = float(np.mean(np.any(lab == JAM, axis=1)))
+    frac = _fractions(lab)
+    rest = v[(lab != JAM) & (lab != EMPTY)]
+    background = "F" if rest.size and np.median(rest) >= th.v_free_kmh else "S"
+    has_jam = jam_rows >= th.jam_presence
+    if has_jam and (frac["J"] >= th.jam_only_fraction or rest.size == 0):
+        label = "J"
+    else:
+        label = background + ("+J" if has_jam else "")
+    late_jams = [j for j in _jam_summary(cc) if j["t_end_s"] > cc.field.t_edges[i0]]
+    return {
+        "label": label,
+        "late_window_s": [float(cc.field.t_edges[i0]), float(cc.field.t_edges[-1])],
+        "fractions": frac,
+        "jam_row_fraction": jam_rows,
+        "background_median_speed_kmh": float(np.median(rest)) if rest.size else None,
+        **_speed_stats(v),
+        "n_jams": len(late_jams),
+        "jams": late_jams,
+    }
+
+
+def _largest_region(mask: np.ndarray) -> np.ndarray:
+    lab, n = ndimage.label(mask, structure=np.ones((3, 3), dtype=bool))
+    if n == 0:
+        return np.zeros_like(mask)
+    sizes = np.bincount(lab.ravel())[1:]
+    return lab == 1 + int(np.argmax(sizes))
+
+
+def open_road_pattern(cc: CellClasses, th: Thresholds, bottleneck_m: float | None) -> dict:
+    """The open-road pattern: free, WSP, LSP, MSP, GP or DGP (criteria in the docstring)."""
+    f = cc.field
+    lab = cc.labels
+    dt = float(f.t_edges[1] - f.t_edges[0])
+    xc = f.x
+    region = _largest_region((lab == SYNC) | (lab == JAM))
+    rows = np.flatnonzero(region.any(axis=1))
+    occupied = np.count_nonzero(lab != EMPTY)
+    out = {"fractions": _fractions(lab), **_speed_stats(f.speed_kmh)}
+    duration = (rows[-1] - rows[0] + 1) * dt if rows.size else 0.0
+    if (
+        rows.size == 0
+        or np.count_nonzero(region) < th.free_max_congested_fraction * max(1, occupied)
+        or duration < th.congested_min_duration_s
+    ):
+        return {"label": "free", **out, "congested_duration_s": float(duration), "n_jams": 0}
+
+    # fronts of the congested region, row by row
+    cols = np.arange(lab.shape[1])
+    up = np.array([cols[region[i]].min() for i in rows])
+    down = np.array([cols[region[i]].max() for i in rows])
+    t = f.t[rows]
+    x_up, x_down = xc[up], xc[down]
+    inside = up > 0  # once the upstream front leaves the window it is no longer measured
+    v_up = _fit(t[inside], x_up[inside])[0] * KMH if inside.sum() >= 3 else np.nan
+    half = t >= t[0] + 0.5 * (t[-1] - t[0])
+    late_in = inside & half
+    v_up_late = _fit(t[late_in], x_up[late_in])[0] * KMH if late_in.sum() >= 3 else np.nan
+    v_down = _fit(t, x_down)[0] * KMH
+    reached_edge = bool(np.any(~inside))
+    up_travel = float(x_up[0] - x_up.min())
+    extent = (down - up + 1) * float(f.x_edges[1] - f.x_edges[0])
+
+    jams = _jam_summary(cc)
+    t_half = float(t[0] + 0.5 * (t[-1] - t[0]))
+    emerging = [j for j in jams if j["t_start_s"] > f.t_edges[0]]
+    late_emerging = [j for j in emerging if j["t_start_s"] >= t_half]
+
+    near_bn = None
+    if bottleneck_m is not None:
+        near_bn = bool(
+            abs(float(np.median(x_down[half])) - bottleneck_m) <= th.bottleneck_tolerance_m
+        )
+    detached = (
+        bottleneck_m is not None and bottleneck_m - float(x_down[-1]) >= th.msp_min_detach_m
+    ) or bottleneck_m is None
+    if jams:
+        if len(emerging) >= th.gp_min_jams and late_emerging:
+            label = "GP"
+        else:
+            label = "DGP"
+    elif v_down <= -th.front_moving_kmh and detached:
+        label = "MSP"
+    elif (
+        (reached_edge or up_travel >= th.wsp_min_travel_m)
+        and (reached_edge or v_up_late <= -th.front_moving_kmh)
+        and v_up <= -th.front_moving_kmh
+    ):
+        label = "WSP"
+    else:
+        label = "LSP"
+    return {
+        "label": label,
+        **out,
+        "congested_duration_s": float(duration),
+        "congested_t_range_s": [float(f.t_edges[rows[0]]), float(f.t_edges[rows[-1]] + dt)],
+        "upstream_front_speed_kmh": _num(v_up),
+        "upstream_front_speed_late_kmh": _num(v_up_late),
+        "upstream_front_travel_m": up_travel,
+        "upstream_front_reached_edge": reached_edge,
+        "downstream_front_speed_kmh": _num(v_down),
+        "downstream_front_final_m": float(x_down[-1]),
+        "downstream_front_at_bottleneck": near_bn,
+        "congested_extent_max_m": float(extent.max()),
+        "congested_extent_final_m": float(extent[-1]),
+        "n_jams": len(jams),
+        "n_jams_emerging": len(emerging),
+        "n_jams_emerging_late": len(late_emerging),
+        "jams": jams,
+    }
+
+
+def _num(x: float) -> float | None:
+    return None if x is None or not np.isfinite(x) else float(x)
+
+
+def classify_run(
+    traj: pd.DataFrame,
+    setup: str,
+    *,
+    ring_length: float | None = None,
+    x_range: tuple[float, float] | None = None,
+    bottleneck_m: float | None = None,
+    t_range: tuple[float, float] | None = None,
+    t_bin_s: float = 30.0,
+    x_bin_m: float = 100.0,
+    thresholds: Thresholds | None = None,
+) -> dict:
+    """Classify one run from its trajectories (columns t, id, x, v in s, m, m/s).
+
+    setup "ring" needs `ring_length` (x taken mod L) and returns the phase; "open_road"
+    uses `x_range` (default [bottleneck - 4 km, bottleneck + 2 km], Fig 5's window) and
+    returns the pattern. The result is plain JSON: label, the measured quantities behind
+    it, the field's binning and the thresholds used.
+    """
+    th = thresholds or Thresholds()
+    if setup == "ring":
+        if not ring_length:
+            raise ValueError("a ring needs ring_length")
+        x_range = (0.0, float(ring_length))
+        traj = traj.assign(x=np.mod(traj["x"].to_numpy(), ring_length))
+    elif setup == "open_road":
+        if x_range is None:
+            if bottleneck_m is not None:
+                x_range = (bottleneck_m - 4000.0, bottleneck_m + 2000.0)
+            else:
+                x_range = (float(traj["x"].min()), float(traj["x"].max()) + 1e-6)
+        inside = (traj["x"] >= x_range[0]) & (traj["x"] < x_range[1])
+        traj = traj[inside.to_numpy()]
+    else:
+        raise ValueError(f"setup must be 'ring' or 'open_road', not {setup!r}")
+    if ring_length:
+        # the ring's bins must tile it exactly, or the seam cell would be short
+        x_bin_m = ring_length / max(1, round(ring_length / x_bin_m))
+    field = speed_field(traj, t_bin_s, x_bin_m, x_range, t_range)
+    return classify_field(field, setup, bottleneck_m=bottleneck_m, thresholds=th)
+
+
+def classify_field(
+    field: Field,
+    setup: str,
+    *,
+    bottleneck_m: float | None = None,
+    thresholds: Thresholds | None = None,
+) -> dict:
+    """`classify_run` on a field already binned (a ring's field must span exactly [0, L))."""
+    th = thresholds or Thresholds()
+    if setup not in ("ring", "open_road"):
+        raise ValueError(f"setup must be 'ring' or 'open_road', not {setup!r}")
+    cc = classify_cells(field, periodic=setup == "ring", thresholds=th)
+    body = ring_phase(cc, th) if setup == "ring" else open_road_pattern(cc, th, bottleneck_m)
+    return {
+        "setup": setup,
+        **body,
+        "field": {
+            "t_bin_s": float(field.t_edges[1] - field.t_edges[0]),
+            "x_bin_m": float(field.x_edges[1] - field.x_edges[0]),
+            "x_range_m": [float(field.x_edges[0]), float(field.x_edges[-1])],
+            "t_range_s": [float(field.t_edges[0]), float(field.t_edges[-1])],
+        },
+        "thresholds": {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(th).items()},
+    }
