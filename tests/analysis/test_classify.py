@@ -149,6 +149,8 @@ def _open_field(kind, seed=0):
         v[syn.pinned(T, X, BN, 700.0, t0=300.0)] = 55.0
     elif kind == "wsp":
         v[syn.widening(T, X, BN, up_speed_kmh=-5.0, t0=300.0)] = 55.0
+    elif kind == "everywhere":
+        v[:] = 65.0 + 3.0 * np.random.default_rng(seed).standard_normal(v.shape)
     elif kind == "msp":
         v[syn.moving_region(T, X, BN, speed_kmh=-8.0, length_m=800.0, t0=300.0)] = 50.0
     elif kind in ("gp", "dgp", "dgp2"):
@@ -172,6 +174,7 @@ def _open_field(kind, seed=0):
         ("msp", "MSP"),
         ("gp", "GP"),
         ("dgp2", "DGP"),
+        ("everywhere", "S"),
         ("dgp", "DGP"),
     ],
 )
@@ -273,3 +276,11 @@ def test_real_ring_low_density_is_free():
     res = classify_run(_ring_run(15, 5000.0, "homogeneous", 600), "ring", ring_length=5000.0)
     assert res["label"] == "F"
     assert res["mean_speed_kmh"] > 90.0
+
+
+def test_real_ring_homogeneous_43_breaks_down_into_jams_in_synchronized_flow():
+    res = classify_run(_ring_run(43, 5000.0, "homogeneous", 900), "ring", ring_length=5000.0)
+    assert res["label"] == "S+J"  # the S -> J transition of Fig 4(d)
+    assert res["n_jams"] >= 2
+    speeds = [j["front_speed_kmh"] for j in res["jams"]]
+    assert all(-16.0 < s < -10.0 for s in speeds)

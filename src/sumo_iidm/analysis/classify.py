@@ -42,7 +42,10 @@ Per run (`classify_run`):
   emerge and leave, with the synchronized flow remaining at the bottleneck); without jams,
   ``MSP`` when the downstream front of the synchronized region moves upstream away from the
   bottleneck, ``WSP`` when its upstream front keeps moving upstream (or reaches the upstream
-  edge of the window), else ``LSP``.
+  edge of the window), else ``LSP``. Outside that set, ``S`` says that synchronized flow
+  without wide moving jams reaches the downstream edge of the window for most of the
+  second half: the congestion is not held by the bottleneck, so it is no bottleneck pattern
+  (2D-IIDM's homogeneous flow at 22.8 veh/km settles near 70-80 km/h, below `v_free_kmh`).
 """
 
 from dataclasses import asdict, dataclass
@@ -79,7 +82,8 @@ class Thresholds:
     front_moving_kmh: float = 1.0  # a front slower than this is fixed
     wsp_min_travel_m: float = 1000.0  # net upstream travel of the upstream front for WSP
     msp_min_detach_m: float = 500.0  # MSP's downstream front ends this far upstream
-    bottleneck_tolerance_m: float = 500.0  # "at the bottleneck"
+    # "at the bottleneck": the front sits where vehicles have recovered, a little downstream
+    bottleneck_tolerance_m: float = 1000.0
 
 
 @dataclass
@@ -342,11 +346,15 @@ def open_road_pattern(cc: CellClasses, th: Thresholds, bottleneck_m: float | Non
     detached = (
         bottleneck_m is not None and bottleneck_m - float(x_down[-1]) >= th.msp_min_detach_m
     ) or bottleneck_m is None
+    # congestion reaching the downstream edge of the window is not held by the bottleneck
+    unpinned = bool(np.mean(down[half] == lab.shape[1] - 1) >= 0.5)
     if jams:
         if len(emerging) >= th.gp_min_jams and late_emerging:
             label = "GP"
         else:
             label = "DGP"
+    elif unpinned:
+        label = "S"
     elif v_down <= -th.front_moving_kmh and detached:
         label = "MSP"
     elif (
@@ -369,6 +377,7 @@ def open_road_pattern(cc: CellClasses, th: Thresholds, bottleneck_m: float | Non
         "downstream_front_speed_kmh": _num(v_down),
         "downstream_front_final_m": float(x_down[-1]),
         "downstream_front_at_bottleneck": near_bn,
+        "downstream_front_beyond_window": unpinned,
         "congested_extent_max_m": float(extent.max()),
         "congested_extent_final_m": float(extent[-1]),
         "n_jams": len(jams),
