@@ -157,7 +157,7 @@ def fill_short_gaps(x: np.ndarray, max_samples: int) -> tuple[np.ndarray, np.nda
     if not missing.any() or not recorded.any():
         return out, recorded
     idx = np.arange(x.size)
-    for s, e in _true_runs(missing):
+    for s, e in true_runs(missing):
         if s == 0 or e == x.size or e - s > max_samples:
             continue
         out[s:e] = np.interp(idx[s:e], [s - 1, e], [x[s - 1], x[e]])
@@ -194,7 +194,7 @@ def pair_segments(
     usable = np.isfinite(v_l) & np.isfinite(v_f) & np.isfinite(gap)
     min_samples = round(min_duration_s / run.dt) + 1
     segments = []
-    for s, e in _true_runs(usable):
+    for s, e in true_runs(usable):
         if e - s < min_samples:
             continue
         segments.append(
@@ -211,7 +211,8 @@ def pair_segments(
     return segments
 
 
-def _true_runs(mask: np.ndarray) -> list[tuple[int, int]]:
+def true_runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """(start, end) of every run of True in `mask`, end exclusive."""
     edges = np.diff(np.concatenate([[0], mask.view(np.int8), [0]]))
     return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True))
 

@@ -57,9 +57,9 @@ DEFAULT_FIT = {
 @dataclass(frozen=True)
 class Settings:
     fit: tuple[str, ...]
-    runs: int = 40  # ensemble size per evaluation (stochastic models)
+    runs: int = 20  # ensemble size per evaluation (stochastic models)
     seed: int = 0  # first seed of the common random numbers
-    maxiter: int = 8  # differential-evolution generations
+    maxiter: int = 6  # differential-evolution generations
     popsize: int = 5  # population = popsize x number of fitted parameters
     optimizer_seed: int = 0
 

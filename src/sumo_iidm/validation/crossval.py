@@ -1,0 +1,152 @@
+"""Cross-validation: calibrate on one run, evaluate on each of the others, per model.
+
+Held-out evaluation uses seeds that the calibration never saw (`seed + HELD_OUT_SEED`), so
+a good held-out score cannot come from tuning to particular random numbers.
+"""
+
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from ..data.openacc import read_run
+from . import calibrate as cal
+from .config import load_model
+from .validate import validate_run
+
+HELD_OUT_SEED = 1_000_000
+
+
+def _scores(run, model, runs, seed) -> dict:
+    r = validate_run(run, model, "all", runs, seed)
+    return {
+        "run": run.name,
+        "speed_coverage": r.mean_speed_coverage,
+        "gap_coverage": r.mean_gap_coverage,
+        "rmse_speed_ms": float(np.mean([p.rmse_speed_ms for p in r.pairs])),
+        "rmse_gap_m": float(np.mean([p.rmse_gap_m for p in r.pairs])),
+        "mean_speed_band_ms": float(np.mean([p.mean_speed_band_ms for p in r.pairs])),
+    }
+
+
+def _fold(task) -> dict:
+    """Calibrate `model` on file `train`, then score it on every file in `test`."""
+    name, train, test, settings, eval_runs = task
+    runs = {p: read_run(p) for p in [train, *test]}
+    fitted = cal.calibrate([runs[train]], load_model(name), settings)
+    held = [_scores(runs[p], fitted.model, eval_runs, settings.seed + HELD_OUT_SEED) for p in test]
+    return {
+        "model": name,
+        "train": runs[train].name,
+        "fitted": {k: getattr(fitted.model.params, k) for k in settings.fit},
+        "in_sample": fitted.scores,
+        "held_out": held,
+        "held_out_speed_coverage": float(np.mean([h["speed_coverage"] for h in held])),
+        "held_out_gap_coverage": float(np.mean([h["gap_coverage"] for h in held])),
+        "evaluations": fitted.evaluations,
+        "calibration_s": fitted.wall_s,
+    }
+
+
+def _uncalibrated(task) -> dict:
+    name, path, runs, seed = task
+    return {"model": name, **_scores(read_run(path), load_model(name), runs, seed)}
+
+
+def cross_validate(
+    paths,
+    models=("2d-iidm", "2d-idm", "idm"),
+    runs: int = cal.Settings.runs,
+    eval_runs: int = 200,
+    seed: int = 0,
+    maxiter: int = cal.Settings.maxiter,
+    popsize: int = cal.Settings.popsize,
+    workers: int | None = None,
+) -> dict:
+    """Leave-all-but-one-in: each run in turn is the training set, the rest held out.
+
+    Also scores every model uncalibrated (preset parameters) on every run. `workers`
+    processes run the folds in parallel (default: the CPU count).
+    """
+    paths = [str(Path(p)) for p in paths]
+    base = cal.Settings(fit=(), runs=runs, seed=seed, maxiter=maxiter, popsize=popsize)
+    folds = [
+        (m, train, [p for p in paths if p != train], replace(base, fit=cal.DEFAULT_FIT[m]), eval_runs)
+        for m in models
+        for train in paths
+    ]  # fmt: skip
+    plain = [(m, p, eval_runs, seed + HELD_OUT_SEED) for m in models for p in paths]
+    t0 = time.perf_counter()
+    workers = workers or os.cpu_count() or 1
+    if workers > 1:
+        with ProcessPoolExecutor(workers) as pool:
+            uncal = list(pool.map(_uncalibrated, plain))
+            results = list(pool.map(_fold, folds))
+    else:
+        uncal = [_uncalibrated(t) for t in plain]
+        results = [_fold(t) for t in folds]
+    summary = {
+        m: {
+            "uncalibrated_speed_coverage": float(
+                np.mean([u["speed_coverage"] for u in uncal if u["model"] == m])
+            ),
+            "held_out_speed_coverage": float(
+                np.mean([r["held_out_speed_coverage"] for r in results if r["model"] == m])
+            ),
+            "held_out_gap_coverage": float(
+                np.mean([r["held_out_gap_coverage"] for r in results if r["model"] == m])
+            ),
+            "in_sample_speed_coverage": float(
+                np.mean([r["in_sample"]["speed_coverage"] for r in results if r["model"] == m])
+            ),
+        }
+        for m in models
+    }
+    return {
+        "files": paths,
+        "models": list(models),
+        "calibration": {"runs": runs, "seed": seed, "maxiter": maxiter, "popsize": popsize},
+        "evaluation": {"runs": eval_runs, "seed": seed + HELD_OUT_SEED},
+        "fit": {m: list(cal.DEFAULT_FIT[m]) for m in models},
+        "uncalibrated": uncal,
+        "folds": results,
+        "summary": summary,
+        "wall_s": time.perf_counter() - t0,
+    }
+
+
+def markdown(result: dict) -> str:
+    """Per model and training run: in-sample and held-out coverage; then the summary."""
+    lines = [
+        "| model | trained on | in-sample speed cov. | held-out speed cov. | held-out gap cov."
+        + " | held-out gap RMSE (m) |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for r in result["folds"]:
+        rmse = np.mean([h["rmse_gap_m"] for h in r["held_out"]])
+        lines.append(
+            f"| {r['model']} | {_short(r['train'])} | {r['in_sample']['speed_coverage']:.1%} | "
+            f"{r['held_out_speed_coverage']:.1%} | {r['held_out_gap_coverage']:.1%} | "
+            f"{rmse:.2f} |"
+        )
+    lines += [
+        "",
+        "| model | uncalibrated speed cov. | in-sample speed cov. | held-out speed cov."
+        + " | held-out gap cov. |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    for m, s in result["summary"].items():
+        lines.append(
+            f"| {m} | {s['uncalibrated_speed_coverage']:.1%} | "
+            f"{s['in_sample_speed_coverage']:.1%} | {s['held_out_speed_coverage']:.1%} | "
+            f"{s['held_out_gap_coverage']:.1%} |"
+        )
+    lines += ["", "Coverage: fraction of recorded samples inside the simulated 5-95 % band."]
+    return "\n".join(lines) + "\n"
+
+
+def _short(name: str) -> str:
+    return name.rsplit("_", 1)[-1]
