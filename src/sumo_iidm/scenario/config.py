@@ -168,6 +168,7 @@ def from_dict(data: dict, name: str, base_dir: Path = Path(".")) -> Scenario:
         raise InputError(f"scenario key setup must be one of {', '.join(SETUPS)} (got {setup!r})")
     description = data.pop("description", "")
     name = data.pop("name", name)
+    data.pop("versions", None)  # a resolved scenario records what ran it: informational
     sections = {}
     for key, cls in _SECTIONS.items():
         sections[key] = _build(cls, key, data.pop(key, {}))

@@ -1,0 +1,120 @@
+"""The command line: bad input is one line on stderr and exit code 2, never a traceback."""
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from sumo_iidm.cli import main
+from sumo_iidm.scenario.config import parse_assignment
+
+
+def bad(capsys, argv, needle):
+    code = main(argv)
+    err = capsys.readouterr().err
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert "Traceback" not in err
+    assert needle in lines[0]
+    return lines[0]
+
+
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        (["run", "nowhere-scenario"], "unknown scenario 'nowhere-scenario'"),
+        (["run", "ring", "--model", "krauss"], "unknown model 'krauss'"),
+        (["run", "ring", "--set", "traffic.speed=3"], "unknown scenario key traffic.speed"),
+        (["run", "ring", "--set", "colour=red"], "unknown scenario key 'colour'"),
+        (["run", "ring", "--set", "model.T9=1"], "unknown parameter 'T9'"),
+        (["run", "ring", "--set", "model.a_max=0"], "a_max"),
+        (["run", "ring", "--set", "traffic.density_veh_km=150"], "jam density"),
+        (["run", "ring", "--set", "road.length_m=-5"], "road.length_m"),
+        (["run", "ring", "--set", "run.duration_s=0"], "run.duration_s"),
+        (["run", "ring", "--set", "traffic.init=sideways"], "traffic.init"),
+        (["run", "ring", "--set", "bottleneck.phi=1.5"], "bottleneck.phi"),
+        (["run", "ring", "--set", "run.light_cone=3"], "run.light_cone"),
+    ],
+)
+def test_bad_input(capsys, tmp_path, argv, needle):
+    bad(capsys, [*argv, "--out", str(tmp_path / "o")], needle)
+    assert not (tmp_path / "o" / "summary.json").exists()
+
+
+def test_malformed_toml(capsys, tmp_path):
+    f = tmp_path / "broken.toml"
+    f.write_text('setup = "ring"\n[road\nlength_m = 3\n')
+    bad(capsys, ["run", str(f), "--out", str(tmp_path / "o")], "malformed TOML")
+
+
+def test_unwritable_output_directory(capsys, tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    bad(capsys, ["run", "ring", "--out", str(blocker / "sub")], "cannot write to output")
+
+
+def test_missing_out_is_a_usage_error(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["run", "ring"])
+    assert exc.value.code == 2
+    assert "--out" in capsys.readouterr().err
+
+
+def test_set_values_are_toml_and_bare_words_are_strings():
+    assert parse_assignment("traffic.density_veh_km=31") == ("traffic.density_veh_km", 31)
+    assert parse_assignment("run.light_cone=false") == ("run.light_cone", False)
+    assert parse_assignment("output.region_m=[626000, 632000]") == (
+        "output.region_m",
+        [626000, 632000],
+    )
+    assert parse_assignment("traffic.init=megajam") == ("traffic.init", "megajam")
+
+
+def test_console_script_runs_and_reports(tmp_path):
+    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
+    out = tmp_path / "run"
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "sumo_iidm",
+            "run",
+            "ring",
+            "--set",
+            "run.duration_s=60",
+            "--seed",
+            "4",
+            "--out",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["complete"] is True and summary["seed"] == 4
+    bad_proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "sumo_iidm",
+            "run",
+            "ring",
+            "--set",
+            "road.length_m=0",
+            "--out",
+            str(tmp_path / "bad"),
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        check=False,
+    )
+    assert bad_proc.returncode == 2
+    assert "Traceback" not in bad_proc.stderr
+    assert bad_proc.stderr.strip().splitlines()[-1].startswith("sumo-iidm: ")

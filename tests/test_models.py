@@ -1,0 +1,173 @@
+"""The kernels against the paper's equations (1)-(5), branch by branch."""
+
+import math
+
+import numpy as np
+import pytest
+
+from sumo_iidm import models
+from sumo_iidm.errors import InputError, ParameterError
+from sumo_iidm.models import idm, idm2d, iidm, iidm2d
+
+KMH = 1 / 3.6
+P = iidm2d.Params().kernel()
+v_max, v_c = 120 * KMH, 50.4 * KMH
+a_max, b, d0 = 0.8, 1.5, 2.0
+
+
+def test_defaults_are_the_papers():
+    p = iidm2d.Params()
+    assert (p.v_max_kmh, p.v_c_kmh, p.a_max, p.b, p.d0) == (120, 50.4, 0.8, 1.5, 2.0)
+    assert (p.T1, p.T2, p.T3, p.T4, p.p1, p.p2, p.L_veh) == (0.5, 1.9, 0.9, 1.5, 0.015, 0.015, 5)
+    q = idm2d.Params()
+    assert (q.v_max_kmh, q.a_max, q.b, q.d0, q.T1, q.T2, q.p, q.L_veh) == (
+        120,
+        0.73,
+        1.67,
+        2,
+        0.5,
+        1.9,
+        0.015,
+        5,
+    )
+    assert models.parameters("2d-iidm-fcd").v_max_kmh == 60.0
+
+
+def test_free_road_acceleration_is_a_max_times_one_minus_speed_ratio_to_the_fourth():
+    for v in (0.0, 10.0, 20.0, v_max):
+        expected = a_max * (1 - (v / v_max) ** 4)
+        assert iidm2d.acceleration(v, math.inf, 0.0, 1.0, P) == pytest.approx(expected, abs=1e-12)
+        p2 = idm2d.Params().kernel()
+        assert idm2d.acceleration(v, math.inf, 0.0, 1.0, p2) == pytest.approx(
+            0.73 * (1 - (v / v_max) ** 4), abs=1e-12
+        )
+    assert iidm2d.acceleration(0.0, math.inf, 0.0, 1.0, P) == a_max
+
+
+def test_desired_gap_equation_2():
+    v, dv, T = 20.0, -3.0, 1.2
+    expected = v * T - v * dv / (2 * math.sqrt(a_max * b)) + d0
+    assert iidm2d.desired_gap(v, dv, T, d0, 0.5 / math.sqrt(a_max * b)) == pytest.approx(expected)
+    # Approached from behind faster than vT covers: the max(., 0) keeps d0.
+    assert iidm2d.desired_gap(5.0, 50.0, 0.5, d0, 0.5 / math.sqrt(a_max * b)) == d0
+
+
+def _gap_for(v, dv, T, ratio):
+    """A bumper gap d with d_desired / d == ratio."""
+    return iidm2d.desired_gap(v, dv, T, d0, P[11]) / ratio
+
+
+class TestEquation4Branches:
+    def test_desired_below_actual_product_form(self):
+        v, T = 25.0, 1.0
+        d = _gap_for(v, 0.0, T, 0.5)
+        expected = a_max * (1 - (v / v_max) ** 4) * (1 - 0.25)
+        assert iidm2d.acceleration(v, d, 0.0, T, P) == pytest.approx(expected, rel=1e-12)
+
+    def test_desired_equal_to_actual_takes_the_first_branch(self):
+        v, T = 25.0, 1.0  # above v_c: the other branch would give -b
+        d = iidm2d.desired_gap(v, 0.0, T, d0, P[11])
+        assert iidm2d.acceleration(v, d, 0.0, T, P) == 0.0
+
+    def test_too_close_at_low_speed_has_no_free_road_term(self):
+        v, T = 10.0, 1.5
+        d = _gap_for(v, 0.0, T, 1.25)
+        assert iidm2d.acceleration(v, d, 0.0, T, P) == pytest.approx(a_max * (1 - 1.25**2))
+
+    def test_exactly_at_v_c_counts_as_low_speed(self):
+        T = 1.5
+        d = _gap_for(v_c, 0.0, T, 1.1)  # mildly too close: a_max(1 - 1.21) > -b
+        a = iidm2d.acceleration(v_c, d, 0.0, T, P)
+        assert a == pytest.approx(a_max * (1 - 1.1**2))
+        assert a > -b
+
+    def test_too_close_above_v_c_brakes_at_least_with_b(self):
+        v, T = v_c + 0.01, 1.5
+        mild = iidm2d.acceleration(v, _gap_for(v, 0.0, T, 1.1), 0.0, T, P)
+        assert mild == -b  # defensive: min(a_max(1 - 1.21), -b) = -b
+        hard = iidm2d.acceleration(v, _gap_for(v, 0.0, T, 2.0), 0.0, T, P)
+        assert hard == pytest.approx(a_max * (1 - 4.0))  # stronger than -b: kept
+
+
+def test_2d_idm_is_equation_1():
+    p = idm2d.Params().kernel()
+    v, d, dv, T = 15.0, 30.0, -2.0, 1.4
+    s = max(v * T - v * dv / (2 * math.sqrt(0.73 * 1.67)), 0) + 2.0
+    expected = 0.73 * (1 - (v / v_max) ** 4 - (s / d) ** 2)
+    assert idm2d.acceleration(v, d, dv, T, p) == pytest.approx(expected, rel=1e-12)
+
+
+def test_idm_equilibrium_gap_gives_zero_acceleration_minus_free_term():
+    p = idm.Params().kernel()
+    v = 20.0
+    s_star = 2.0 + v * 1.5
+    a = idm.acceleration(v, s_star, 0.0, 1.5, p)
+    assert a == pytest.approx(-0.8 * (v / v_max) ** 4, rel=1e-12)
+
+
+class TestIIDM:
+    p = iidm.Params().kernel()
+
+    def test_equilibrium_gap_is_the_desired_gap(self):
+        # Unlike the IDM, the IIDM has zero acceleration at s = s* for every v < v_max.
+        for v in (5.0, 15.0, 30.0):
+            assert iidm.acceleration(v, 2.0 + 1.5 * v, 0.0, 1.5, self.p) == pytest.approx(
+                0, abs=1e-12
+            )
+
+    def test_free_road_below_and_above_v_max(self):
+        assert iidm.acceleration(10.0, math.inf, 0.0, 1.5, self.p) == pytest.approx(
+            0.8 * (1 - (10 / v_max) ** 4)
+        )
+        v = 1.2 * v_max  # above v_max: relax with at most b
+        a = iidm.acceleration(v, math.inf, 0.0, 1.5, self.p)
+        assert a == pytest.approx(-1.5 * (1 - (v_max / v) ** (0.8 * 4 / 1.5)))
+        assert -1.5 < a < 0
+
+    def test_at_v_max_with_room_it_holds_speed(self):
+        assert iidm.acceleration(v_max, 1e6, 0.0, 1.5, self.p) == 0.0
+
+
+def test_vectorised_kernel_equals_scalar_kernel_bitwise():
+    rng = np.random.default_rng(3)
+    n = 1000
+    v = rng.uniform(0, v_max, n)
+    d = rng.uniform(0.5, 200, n)
+    dv = rng.uniform(-10, 10, n)
+    T = rng.uniform(0.5, 2.4, n)
+    out = iidm2d.accelerations(v, d, dv, T, P)
+    assert np.array_equal(out, [iidm2d.acceleration(*args, P) for args in zip(v, d, dv, T)])
+
+
+def test_time_gap_redraw_ranges_equation_5():
+    r = np.linspace(0, 1, 11, endpoint=False)
+    low = [iidm2d.new_time_gap(10.0, x, P) for x in r]
+    high = [iidm2d.new_time_gap(20.0, x, P) for x in r]
+    assert min(low) >= 0.5 and max(low) < 2.4
+    assert min(high) >= 0.9 and max(high) < 2.4
+    assert iidm2d.new_time_gap(v_c, 0.0, P) == 0.5  # v = v_c is the low-speed range
+    assert iidm2d.new_time_gap(v_c + 1e-9, 0.0, P) == 0.9
+
+
+@pytest.mark.parametrize(
+    ("model", "override", "name"),
+    [
+        ("2d-iidm", {"a_max": 0.0}, "a_max"),
+        ("2d-iidm", {"b": -1.0}, "b"),
+        ("2d-iidm", {"T2": -0.1}, "T2"),
+        ("2d-iidm", {"p1": 1.5}, "p1"),
+        ("2d-iidm", {"v_c_kmh": 130.0}, "v_c_kmh"),
+        ("2d-idm", {"p": -0.01}, "p"),
+        ("idm", {"T": -1.0}, "T"),
+    ],
+)
+def test_invalid_parameters_are_rejected_by_name(model, override, name):
+    with pytest.raises(ParameterError, match=rf"\b{name}\b"):
+        models.parameters(model, override)
+
+
+def test_unknown_model_and_parameter():
+    with pytest.raises(InputError, match="unknown model 'krauss'"):
+        models.parameters("krauss")
+    with pytest.raises(ParameterError, match="unknown parameter 'T9'"):
+        models.parameters("2d-iidm", {"T9": 1.0})
