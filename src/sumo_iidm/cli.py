@@ -16,6 +16,7 @@ from .errors import InputError, RunError
 COMMANDS = (
     "sumo_iidm.commands",
     "sumo_iidm.validation.commands",
+    "sumo_iidm.reproduce.commands",
 )
 
 

@@ -215,6 +215,10 @@ def run(
             versions=versions(),
             **extra,
         )
+        if complete:
+            from .analysis.summary import classification
+
+            summary["classification"] = classification(sc, out / "trajectories.parquet")
         if complete and plot:
             from .plots.spacetime import plot_run
 

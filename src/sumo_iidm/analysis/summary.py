@@ -1,0 +1,42 @@
+"""The `classification` entry of a run's summary: what state or pattern the run shows."""
+
+from pathlib import Path
+
+import pandas as pd
+
+from ..scenario import Scenario
+from .classify import classify_run
+from .platoon import concavity, speed_std_by_car
+
+
+def classification(sc: Scenario, traj_path: Path) -> dict:
+    traj = pd.read_parquet(traj_path, columns=["t", "id", "x", "v"])
+    if traj.empty:
+        return {"setup": sc.setup, "label": None, "reason": "no samples recorded"}
+    if sc.setup == "ring":
+        return classify_run(traj, "ring", ring_length=sc.road.length_m)
+    if sc.setup == "open_road":
+        return classify_run(
+            traj,
+            "open_road",
+            x_range=tuple(sc.output.region_m),
+            bottleneck_m=sc.bottleneck.start_m,
+        )
+    return platoon_summary(traj)
+
+
+def platoon_summary(traj: pd.DataFrame) -> dict:
+    """Figs 6 and 7: the spread of speeds along the platoon and how it grows."""
+    table = speed_std_by_car(traj)
+    out = {
+        "setup": "platoon",
+        "std_kmh_by_car": [None if pd.isna(s) else float(s) for s in table["std_kmh"]],
+    }
+    try:
+        c = concavity(table["std_kmh"].to_numpy())
+    except ValueError as exc:  # e.g. a platoon whose spread does not grow
+        out.update(label=None, reason=str(exc))
+        return out
+    label = "concave-or-linear" if c.concave_or_linear else "convex"
+    out.update(label=label, concavity=c.as_dict())
+    return out
