@@ -1,6 +1,6 @@
 """Rebuild the committed SUMO networks in sumo_nets/ (sources and .net.xml) with netconvert.
 
-    python tools/build_nets.py [--out DIR]
+python tools/build_nets.py [--out DIR]
 """
 
 import argparse
@@ -13,9 +13,13 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def build_bundled(out: Path) -> list[Path]:
     """The 5 km ring and the 700 km road with its rubbernecking edge at 630 km."""
-    ring = nets.build(out / nets.ring_stem(nets.BUNDLED_RING), *nets.ring_sources(nets.BUNDLED_RING))
+    ring = nets.build(
+        out / nets.ring_stem(nets.BUNDLED_RING), *nets.ring_sources(nets.BUNDLED_RING)
+    )
     road_sources = nets.road_sources(nets.BUNDLED_ROAD, nets.BUNDLED_BOTTLENECK)
-    road = nets.build(out / nets.road_stem(nets.BUNDLED_ROAD, nets.BUNDLED_BOTTLENECK), *road_sources)
+    road = nets.build(
+        out / nets.road_stem(nets.BUNDLED_ROAD, nets.BUNDLED_BOTTLENECK), *road_sources
+    )
     return [ring, road]
 
 

@@ -1,0 +1,243 @@
+"""The SUMO input files of one run: vehicle types, routes, vehicles, detectors, run.sumocfg.
+
+The controller starts SUMO from the very `run.sumocfg` it writes, so the file reproduces the
+run's network, detectors, vehicle types and initial vehicles in plain `sumo` or `sumo-gui`
+(`sumo-gui -c DIR/run.sumocfg`). Without the Python controller the vehicles of a 2D-IDM/2D-IIDM
+run are then driven by the `controlled` type's own model (Krauss, sigma 0); SUMO-model runs
+replay as they ran.
+
+Layout: DIR/run.sumocfg, DIR/sumo/{network.net.xml, types.add.xml, vehicles.rou.xml,
+detectors.add.xml}; SUMO's E1 output goes to DIR/detectors/e1.xml.
+"""
+
+import math
+import shutil
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import nets
+
+CONTROLLED = "controlled"  # the vType of vehicles driven by the Python controller
+SUMO_CF = {
+    "sumo-krauss": "Krauss",
+    "sumo-idm": "IDM",
+    "sumo-eidm": "EIDM",
+    "sumo-bkerner": "BKerner",
+}
+EMERGENCY_DECEL = 9.0  # m/s^2, SUMO's passenger-car default: a physical braking limit
+# Under speed mode 32 SUMO clips nothing, but keep the type's own limits out of reach anyway.
+_UNBOUNDED = 1000.0
+
+
+@dataclass(frozen=True)
+class VType:
+    """One SUMO vehicle type; `extra` holds model-specific attributes (sigma, delta, ...)."""
+
+    id: str
+    car_follow_model: str
+    length: float
+    min_gap: float
+    max_speed: float
+    accel: float
+    decel: float
+    emergency_decel: float
+    tau: float
+    extra: tuple[tuple[str, str], ...] = ()
+
+    def element(self, parent: ET.Element) -> ET.Element:
+        attrib = {
+            "id": self.id,
+            "carFollowModel": self.car_follow_model,
+            "length": repr(self.length),
+            "minGap": repr(self.min_gap),
+            "maxSpeed": repr(self.max_speed),
+            "accel": repr(self.accel),
+            "decel": repr(self.decel),
+            "emergencyDecel": repr(self.emergency_decel),
+            "apparentDecel": repr(self.emergency_decel),
+            "tau": repr(self.tau),
+            # speedDev > 0 would make each vehicle's speedFactor random.
+            "speedFactor": "1",
+            "speedDev": "0",
+        }
+        attrib.update(dict(self.extra))
+        return ET.SubElement(parent, "vType", attrib=attrib)
+
+
+def representative_tau(params) -> float:
+    """The mean high-speed time gap of 2D-IIDM, T3 + T4/2 (1.65 s with the paper's values).
+
+    SUMO's models take one fixed tau; free and synchronised flow, which the detectors see most,
+    are governed by the high-speed gaps T3 + r*T4, r ~ U(0, 1), whose mean this is.
+    """
+    return params.T3 + 0.5 * params.T4
+
+
+def controlled_vtype(params) -> VType:
+    """Vehicles driven by the controller: only length, minGap and maxSpeed matter to SUMO."""
+    return VType(
+        CONTROLLED,
+        "Krauss",
+        params.L_veh,
+        params.d0,
+        params.v_max_kmh / 3.6,
+        _UNBOUNDED,
+        _UNBOUNDED,
+        _UNBOUNDED,
+        1.0,
+        (("sigma", "0"),),
+    )
+
+
+def sumo_vtype(model: str, params, sigma: float = 0.5, tau: float | None = None) -> VType:
+    """SUMO's own model `model` parameterised from the scenario (see the README table)."""
+    extra: list[tuple[str, str]] = []
+    if model == "sumo-krauss":
+        extra.append(("sigma", repr(float(sigma))))
+    elif model in ("sumo-idm", "sumo-eidm"):
+        extra.append(("delta", "4"))
+        if model == "sumo-eidm":
+            extra.append(("sigma", "0"))  # EIDM's own driver noise off: deterministic like IDM
+    return VType(
+        model,
+        SUMO_CF[model],
+        params.L_veh,
+        params.d0,
+        params.v_max_kmh / 3.6,
+        params.a_max,
+        params.b,
+        max(EMERGENCY_DECEL, params.b),
+        representative_tau(params) if tau is None else tau,
+        tuple(extra),
+    )
+
+
+@dataclass(frozen=True)
+class RunFiles:
+    config: Path
+    net: Path
+    types: Path
+    vehicles: Path
+    detectors: Path
+    detector_output: Path
+
+
+def layout(out_dir: Path) -> RunFiles:
+    out_dir = Path(out_dir)
+    sumo = out_dir / "sumo"
+    return RunFiles(
+        out_dir / "run.sumocfg",
+        sumo / "network.net.xml",
+        sumo / "types.add.xml",
+        sumo / "vehicles.rou.xml",
+        sumo / "detectors.add.xml",
+        out_dir / "detectors" / "e1.xml",
+    )
+
+
+def route_ids(road: nets.Road) -> list[str]:
+    return [f"from_{e}" for e in road.edges]
+
+
+def routes_xml(road: nets.Road, vtypes: list[VType], laps: int) -> str:
+    """The vTypes, plus one route per start edge: round the ring `laps` more times, or to the end."""
+    root = ET.Element("additional")
+    for vt in vtypes:
+        vt.element(root)
+    n = len(road.edges)
+    for k, rid in enumerate(route_ids(road)):
+        if road.is_ring:
+            edges = road.edges[k:] + road.edges[:k]
+            ET.SubElement(root, "route", id=rid, edges=" ".join(edges), repeat=str(laps))
+        else:
+            ET.SubElement(root, "route", id=rid, edges=" ".join(road.edges[k:n]))
+    return nets._xml(root)
+
+
+def vehicles_xml(road, ids, x, v, vtype: str, arrival_pos: float | None) -> str:
+    """Every vehicle departs at time 0 at its exact lane position and speed (repr round-trips)."""
+    root = ET.Element("routes")
+    edge_index, lane_pos = road.locate(x)
+    rids = route_ids(road)
+    # Insert from the back, so that every vehicle is appended at the front of SUMO's lane list.
+    for i in range(len(ids) - 1, -1, -1):
+        attrib = {
+            "id": str(int(ids[i])),
+            "type": vtype,
+            "route": rids[int(edge_index[i])],
+            "depart": "0",
+            "departLane": "0",
+            "departPos": repr(float(lane_pos[i])),
+            "departSpeed": repr(float(v[i])),
+        }
+        if arrival_pos is not None:
+            attrib["arrivalPos"] = repr(arrival_pos)
+        ET.SubElement(root, "vehicle", attrib=attrib)
+    return nets._xml(root)
+
+
+def config_xml(files: RunFiles, dt: float, seed: int, end: float) -> str:
+    """run.sumocfg; paths are relative to DIR so the directory can be moved."""
+    base = files.config.parent
+
+    def rel(p: Path) -> str:
+        return str(p.relative_to(base))
+
+    root = ET.Element("configuration")
+    inp = ET.SubElement(root, "input")
+    ET.SubElement(inp, "net-file", value=rel(files.net))
+    ET.SubElement(inp, "additional-files", value=f"{rel(files.types)},{rel(files.detectors)}")
+    ET.SubElement(inp, "route-files", value=rel(files.vehicles))
+    time = ET.SubElement(root, "time")
+    ET.SubElement(time, "begin", value="0")
+    ET.SubElement(time, "end", value=repr(float(end)))
+    ET.SubElement(time, "step-length", value=repr(float(dt)))
+    proc = ET.SubElement(root, "processing")
+    ET.SubElement(proc, "step-method.ballistic", value="true")
+    ET.SubElement(proc, "time-to-teleport", value="-1")
+    ET.SubElement(proc, "collision.action", value="warn")
+    ET.SubElement(proc, "collision.mingap-factor", value="0")
+    # The scenario's initial states may be tighter than SUMO's insertion rules allow.
+    ET.SubElement(proc, "insertion-checks", value="none")
+    ET.SubElement(proc, "max-depart-delay", value="0")
+    rnd = ET.SubElement(root, "random_number")
+    ET.SubElement(rnd, "seed", value=str(int(seed)))
+    report = ET.SubElement(root, "report")
+    ET.SubElement(report, "no-step-log", value="true")
+    ET.SubElement(report, "duration-log.disable", value="true")
+    return nets._xml(root)
+
+
+def write_run_files(
+    out_dir: Path,
+    road: nets.Road,
+    vtypes: list[VType],
+    vehicle_type: str,
+    ids,
+    x,
+    v,
+    det_pos,
+    dt: float,
+    seed: int,
+    duration: float,
+    arrival_pos: float | None,
+    det_period: float = 60.0,
+) -> RunFiles:
+    files = layout(out_dir)
+    files.net.parent.mkdir(parents=True, exist_ok=True)
+    files.detector_output.parent.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(road.net, files.net)
+    # Enough laps for a vehicle at v_max for the whole run, plus one spare.
+    laps = 1
+    if road.is_ring:
+        v_cap = max(max((vt.max_speed for vt in vtypes), default=0.0), float(np.max(v, initial=0)))
+        laps = math.ceil(duration * v_cap / road.ring_length) + 2
+    nets._atomic_write(files.types, routes_xml(road, vtypes, laps))
+    nets._atomic_write(files.vehicles, vehicles_xml(road, ids, x, v, vehicle_type, arrival_pos))
+    output = Path("..") / files.detector_output.relative_to(out_dir)
+    nets._atomic_write(files.detectors, nets.detectors_xml(road, det_pos, output, det_period))
+    nets._atomic_write(files.config, config_xml(files, dt, seed, duration + dt))
+    return files
