@@ -9,11 +9,11 @@ so that the position update sees the speed SUMO is told to drive.
 import numba
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def next_speed(v, a, dt, factor):
     return max(v + a * dt, 0.0) * factor
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def next_position(x, v, v_next, dt):
     return x + (v + v_next) * 0.5 * dt

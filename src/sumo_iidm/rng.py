@@ -29,41 +29,41 @@ _S11 = np.uint64(11)
 _TO_UNIT = 1.0 / 9007199254740992.0  # 2**-53
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _mix(z):
     z = (z ^ (z >> _S30)) * _M1
     z = (z ^ (z >> _S27)) * _M2
     return z ^ (z >> _S31)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def vehicle_key(seed, vid):
     """The 64-bit stream origin of one vehicle; cache it, it is all a draw needs."""
     s = _mix(np.uint64(seed) * _GOLDEN + _GOLDEN)
     return _mix(s ^ (np.uint64(vid) * _M2 + _GOLDEN))
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def offset(step, stream):
     """The part of a draw's counter that all vehicles share: hoist it out of vehicle loops."""
     counter = np.uint64(step) * np.uint64(N_STREAMS) + np.uint64(stream) + np.uint64(1)
     return counter * _GOLDEN
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def draw_at(key, off):
     """`draw` given `offset(step, stream)`."""
     # Through int64: the 53-bit value fits, and signed conversion is one instruction.
     return np.float64(np.int64(_mix(key + off) >> _S11)) * _TO_UNIT
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def draw(key, step, stream):
     """Uniform in [0, 1) for (vehicle key, step, stream); 53 random bits."""
     return draw_at(key, offset(step, stream))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def vehicle_keys(seed, vids):
     out = np.empty(vids.shape[0], dtype=np.uint64)
     for i in range(vids.shape[0]):
@@ -71,7 +71,7 @@ def vehicle_keys(seed, vids):
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def draws(keys, step, stream):
     """Vectorised `draw` over an array of vehicle keys."""
     out = np.empty(keys.shape[0])

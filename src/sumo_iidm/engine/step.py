@@ -25,7 +25,7 @@ HEAD, TAIL, COLLISIONS, EVENTS = 0, 1, 2, 3
 FRONT, REAR = 0, 1
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def detector_position(c, det_pos, ring_length):
     """Position of the c-th detector crossing ahead: det_pos repeats every lap on a ring."""
     n = det_pos.shape[0]
@@ -36,7 +36,7 @@ def detector_position(c, det_pos, ring_length):
     return np.inf
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def crossing_time(x, v, v_next, p, dt):
     """Time after the step start at which the ballistic path x + v*t + (dv/dt)*t^2/2 reaches p."""
     delta = p - x
@@ -47,7 +47,7 @@ def crossing_time(x, v, v_next, p, dt):
     return min(2.0 * delta / (v + root), dt)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _crossings(
     i,
     kind,
@@ -96,7 +96,7 @@ def _compile(model):
 
     # Not cached on disk: every model's closure has the same name and line, and numba's
     # cache index could hand one model's loop to another with the same signature.
-    @numba.njit(cache=False)
+    @numba.njit(cache=False, error_model="numpy")
     def advance(
         x,
         v,
@@ -250,7 +250,7 @@ def stepper(model):
     return _compile(model)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def first_detector_index(x, offset, det_pos, ring_length):
     """For each vehicle, the index of the first detector crossing still ahead of x - offset."""
     n = det_pos.shape[0]
@@ -272,7 +272,7 @@ def first_detector_index(x, offset, det_pos, ring_length):
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def detector_positions(c, det_pos, ring_length):
     out = np.empty(c.shape[0])
     for i in range(c.shape[0]):

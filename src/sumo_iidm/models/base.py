@@ -55,7 +55,7 @@ def with_overrides(params, overrides: dict):
 def vectorise(acceleration):
     """An array version of a scalar njit acceleration kernel, compiled once per kernel."""
 
-    @numba.njit(cache=False)
+    @numba.njit(cache=False, error_model="numpy")
     def accelerations(v, d, dv, T, P):
         out = np.empty(v.shape[0])
         for i in range(v.shape[0]):

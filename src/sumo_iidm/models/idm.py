@@ -43,19 +43,19 @@ class Params:
         )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def acceleration(v, d, dv, T, P):
     v_max, a_max, _, d0, _, delta, inv_2sqrt_ab = P
     z = desired_gap(v, dv, T, d0, inv_2sqrt_ab) / d
     return a_max * (1.0 - (v / v_max) ** delta - z * z)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def switch_probability(v, P):
     return 0.0  # deterministic: T never changes
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def new_time_gap(v, r, P):
     return P[4]
 

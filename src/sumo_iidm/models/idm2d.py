@@ -46,7 +46,7 @@ class Params:
         )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def acceleration(v, d, dv, T, P):
     """Equation (1) with the desired gap of equation (2)."""
     _, a_max, _, d0, _, _, _, inv_2sqrt_ab, inv_v_max = P
@@ -56,13 +56,13 @@ def acceleration(v, d, dv, T, P):
     return a_max * (1.0 - r2 * r2 - z * z)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def switch_probability(v, P):
     """Equation (3): the time gap is redrawn with probability p each step."""
     return P[6]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def new_time_gap(v, r, P):
     """Equation (3): T1 + r*T2."""
     return P[4] + r * P[5]

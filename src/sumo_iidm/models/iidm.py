@@ -44,7 +44,7 @@ class Params:
         )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def acceleration(v, d, dv, T, P):
     v_max, a_max, b, d0, _, delta, inv_2sqrt_ab = P
     z = desired_gap(v, dv, T, d0, inv_2sqrt_ab) / d
@@ -61,12 +61,12 @@ def acceleration(v, d, dv, T, P):
     return a_free
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def switch_probability(v, P):
     return 0.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def new_time_gap(v, r, P):
     return P[4]
 

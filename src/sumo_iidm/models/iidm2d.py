@@ -67,13 +67,13 @@ class Params:
         )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def desired_gap(v, dv, T, d0, inv_2sqrt_ab):
     """Equation (2); dv is the leader's speed minus the follower's."""
     return max(v * T - v * dv * inv_2sqrt_ab, 0.0) + d0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def acceleration(v, d, dv, T, P):
     """Equation (4): the acceleration at speed v, bumper gap d and speed difference dv."""
     _, v_c, a_max, b, d0, _, _, _, _, _, _, inv_2sqrt_ab, inv_v_max = P
@@ -90,13 +90,13 @@ def acceleration(v, d, dv, T, P):
     return min(a_max * interaction, -b)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def switch_probability(v, P):
     """Equation (5): the chance per step that the time gap is redrawn, p1 or p2 by speed."""
     return P[9] if v <= P[1] else P[10]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def new_time_gap(v, r, P):
     """Equation (5): T1 + r*T2 at or below v_c, T3 + r*T4 above it."""
     if v <= P[1]:
