@@ -11,7 +11,9 @@ V_C = 50.4
 def ring(tmp_path, seed, **keys):
     sets = [f"{k.replace('__', '.')}={v}" for k, v in keys.items()]
     sc = load("ring", [*sets, f"run.seed={seed}"])
-    return run(sc, tmp_path / f"s{seed}", plot=False)
+    summary = run(sc, tmp_path / f"s{seed}", plot=False)
+    assert summary["collisions"] == 0  # the paper's scenarios never crash
+    return summary
 
 
 @pytest.mark.parametrize("seed", [1, 2, 3])
