@@ -1,0 +1,321 @@
+"""Parameter sweeps: a grid of runs of one scenario, executed on Dask, resumable.
+
+A sweep is a scenario, a list of varied keys and a number of seeds:
+
+- `KEY=START:STOP:STEP` is an arithmetic range that *includes* STOP when STOP lies on the
+  grid (within 1e-9 of a step), like `numpy.linspace` and unlike Python's `range`, because
+  a sweep "from 10 to 60 veh/km" is expected to contain 60;
+- `KEY=A,B,C` is a list; each item is read as a TOML value (a bare word is a string);
+- `KEY=VALUE` alone is a one-point list.
+
+The grid is the Cartesian product of the varied keys, times the seeds. Each point runs in
+its own directory `DIR/runs/<run id>/` (the id is made of the varied values and the seed,
+so it is stable across reruns) and becomes one row of `DIR/sweep.parquet`: the varied
+values, the seed, `complete`, `label` (the run's classification) and the summary stats.
+
+Resume. `DIR/sweep.parquet` is rewritten atomically (temporary file + rename) after every
+finished run, so it only ever holds finished rows. A rerun on the same DIR skips every
+point whose row is complete and runs the rest (points that failed are retried). A DIR that
+holds a sweep of another scenario, backend or set of overrides is refused: mixing them
+would make one table of incomparable rows.
+
+Execution. By default a `distributed.LocalCluster` of worker *processes* (one thread
+each): libsumo allows one simulation per process, and the reference engine's numba loop
+holds the GIL. With `scheduler=ADDRESS` the work goes to a running Dask scheduler; its
+workers then need this package installed and DIR on a file system they share.
+"""
+
+import hashlib
+import itertools
+import json
+import math
+import os
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import pandas as pd
+
+from .errors import InputError, RunError
+from .scenario.config import load, parse_assignment
+
+STAT_COLUMNS = (
+    "mean_speed_kmh",
+    "min_speed_kmh",
+    "flow_veh_h",
+    "density_veh_km",
+    "stopped_fraction",
+)
+_EPS = 1e-9
+
+
+@dataclass
+class Sweep:
+    """What to run; `overrides` apply to every point (`--set`), `vary` spans the grid."""
+
+    scenario: str
+    vary: list = field(default_factory=list)  # ["KEY=START:STOP:STEP" | "KEY=A,B,C", ...]
+    seeds: int = 1
+    first_seed: int | None = None  # default: the scenario's run.seed
+    overrides: list = field(default_factory=list)
+    model: str | None = None
+    backend: str = "reference"
+
+
+def parse_vary(spec: str) -> tuple[str, list]:
+    """`KEY=START:STOP:STEP` (STOP included when on the grid) or `KEY=A,B,C` -> (key, values)."""
+    key, sep, text = spec.partition("=")
+    key, text = key.strip(), text.strip()
+    if not sep or not key or not text:
+        raise InputError(f"--vary expects KEY=START:STOP:STEP or KEY=A,B,C, got {spec!r}")
+    if ":" in text:
+        parts = text.split(":")
+        try:
+            start, stop, step = (float(p) for p in parts)
+        except ValueError:
+            raise InputError(f"--vary {key}: START:STOP:STEP must be three numbers") from None
+        if not step > 0 or stop < start or not all(map(math.isfinite, (start, stop, step))):
+            raise InputError(f"--vary {key}: need STEP > 0 and STOP >= START")
+        n = math.floor((stop - start) / step + _EPS) + 1
+        ints = all(float(p).is_integer() and "." not in p for p in parts)
+        # start + k*step (not repeated addition), rounded, so 0.1 steps give 0.3, not 0.30000004
+        values = [start + k * step for k in range(n)]
+        values = [round(v) if ints else round(v, 10) for v in values]
+        return key, values
+    values = [parse_assignment(f"v={item}")[1] for item in text.split(",")]
+    if any(isinstance(v, str) and not v for v in values):
+        raise InputError(f"--vary {key}: empty list item in {text!r}")
+    return key, values
+
+
+def expand(sweep: Sweep) -> list[dict]:
+    """The grid points: [{"values": {key: value, ...}, "seed": s, "id": run id}, ...]."""
+    axes = [parse_vary(v) for v in sweep.vary]
+    keys = [k for k, _ in axes]
+    if len(set(keys)) != len(keys):
+        raise InputError("--vary names the same key twice")
+    if not isinstance(sweep.seeds, int) or sweep.seeds < 1:
+        raise InputError("--seeds must be a positive integer")
+    first = sweep.first_seed
+    if first is None:
+        first = base_scenario(sweep).run.seed
+    points = []
+    for combo in itertools.product(*(vals for _, vals in axes)):
+        values = dict(zip(keys, combo))
+        for seed in range(first, first + sweep.seeds):
+            points.append({"values": values, "seed": seed, "id": run_id(values, seed)})
+    return points
+
+
+def base_scenario(sweep: Sweep):
+    extra = {"model.name": sweep.model} if sweep.model else {}
+    return load(sweep.scenario, sweep.overrides, extra)
+
+
+def run_id(values: dict, seed: int) -> str:
+    """A readable, stable directory name; a short hash keeps it unique and bounded."""
+    text = "_".join(f"{k.rsplit('.', 1)[-1]}-{v}" for k, v in values.items())
+    text = "".join(c if c.isalnum() or c in "-._" else "-" for c in text)[:80]
+    digest = hashlib.sha1(json.dumps([values, seed], sort_keys=True).encode()).hexdigest()[:8]
+    return f"{text}_seed-{seed}_{digest}" if text else f"seed-{seed}_{digest}"
+
+
+def scenario_for(sweep: Sweep, point: dict):
+    extra = {"model.name": sweep.model} if sweep.model else {}
+    extra.update(point["values"])
+    extra["run.seed"] = point["seed"]
+    # no progress bars from workers: the sweep has its own
+    extra["output.progress"] = False
+    return load(sweep.scenario, sweep.overrides, extra)
+
+
+def run_point(sweep: Sweep, point: dict, out_dir: str) -> dict:
+    """One grid point, in a worker process: run it and return its table row."""
+    from .run import run
+
+    row = {**point["values"], "seed": point["seed"], "run_id": point["id"]}
+    t0 = time.perf_counter()
+    try:
+        sc = scenario_for(sweep, point)
+        summary = run(sc, Path(out_dir) / "runs" / point["id"], sweep.backend, plot=False)
+    except (InputError, RunError) as exc:
+        return {**row, "complete": False, "reason": str(exc), "wall_s": time.perf_counter() - t0}
+    stats = summary.get("stats") or {}
+    label = (summary.get("classification") or {}).get("label")
+    row.update(
+        complete=bool(summary["complete"]),
+        reason="",
+        label=label,
+        wall_s=time.perf_counter() - t0,
+        n_vehicles=summary["n_vehicles"],
+    )
+    row.update({c: stats.get(c) for c in STAT_COLUMNS})
+    return row
+
+
+def warm_up(model_names: list[str]) -> float:
+    """Compile the numba kernels of `model_names` in this process (a tiny ring run each)."""
+    import tempfile
+
+    from .models import SUMO_MODELS
+    from .run import run
+
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in model_names:
+            if name in SUMO_MODELS:
+                continue
+            extra = {
+                "model.name": name,
+                "road.length_m": 500.0,
+                "run.duration_s": 2.0,
+                "output.progress": False,
+            }
+            sc = load("ring", extra=extra)
+            run(sc, Path(tmp) / name, plot=False, progress=False)
+    return time.perf_counter() - t0
+
+
+def _definition(sweep: Sweep) -> dict:
+    d = asdict(sweep)
+    d.pop("vary")  # the grid may grow on a rerun; what it runs must not change
+    d.pop("seeds")
+    d.pop("first_seed")
+    return d
+
+
+def read_table(out_dir: Path) -> pd.DataFrame:
+    path = Path(out_dir) / "sweep.parquet"
+    if not path.is_file():
+        return pd.DataFrame()
+    return pd.read_parquet(path)
+
+
+def _write_table(out_dir: Path, rows: list[dict]) -> None:
+    path = out_dir / "sweep.parquet"
+    tmp = path.with_suffix(".parquet.tmp")
+    table = pd.DataFrame(rows)
+    if "run_id" in table:
+        table = table.sort_values("run_id", kind="stable").reset_index(drop=True)
+    table.to_parquet(tmp, index=False)
+    os.replace(tmp, path)
+
+
+def _check_definition(out_dir: Path, sweep: Sweep) -> None:
+    path = out_dir / "sweep.json"
+    want = _definition(sweep)
+    if path.is_file():
+        have = json.loads(path.read_text())
+        if have != want:
+            raise InputError(
+                f"{out_dir} holds a sweep of another definition ({have}); use a new --out"
+            )
+        return
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(want, indent=2) + "\n")
+    os.replace(tmp, path)
+
+
+@dataclass
+class Outcome:
+    table: pd.DataFrame
+    ran: int  # points executed by this call
+    skipped: int  # points already complete in DIR
+    failed: int
+    wall_s: float
+    compute_s: float  # from the first submission to the last result (no cluster start-up)
+
+
+def run_sweep(
+    sweep: Sweep,
+    out_dir: Path,
+    workers: int = 2,
+    scheduler: str | None = None,
+    progress: bool | None = None,
+) -> Outcome:
+    """Run the missing points of `sweep` into `out_dir`; return the whole table."""
+    t0 = time.perf_counter()
+    out_dir = Path(out_dir)
+    points = expand(sweep)  # validates the grid before anything is written
+    scenario_for(sweep, points[0])  # and one point, so a bad key fails here, not in a worker
+    if scheduler is None and (not isinstance(workers, int) or workers < 1):
+        raise InputError("--workers must be a positive integer")
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"cannot write to {out_dir}: {exc.strerror}") from None
+    _check_definition(out_dir, sweep)
+    old = read_table(out_dir)
+    rows = {} if old.empty else {r["run_id"]: r for r in old.to_dict("records")}
+    done = {k for k, r in rows.items() if r.get("complete")}
+    todo = [p for p in points if p["id"] not in done]
+    failed = 0
+    compute_s = 0.0
+    if todo:
+        compute_s, new_rows = _execute(sweep, out_dir, todo, workers, scheduler, progress, rows)
+        failed = sum(not r["complete"] for r in new_rows)
+    table = read_table(out_dir)
+    return Outcome(
+        table, len(todo), len(points) - len(todo), failed, time.perf_counter() - t0, compute_s
+    )
+
+
+def _execute(sweep, out_dir, todo, workers, scheduler, progress, rows):
+    from distributed import Client, LocalCluster, as_completed
+
+    models = sorted({base_scenario(sweep).model.name})
+    cluster = None
+    if scheduler is None:
+        # processes, one thread each: one simulation per process (libsumo), numba holds the GIL
+        cluster = LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=40,
+        )
+        client = Client(cluster)
+    else:
+        try:
+            client = Client(scheduler, timeout="20s")
+        except (OSError, TimeoutError) as exc:
+            raise InputError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
+    new_rows = []
+    try:
+        client.run(warm_up, models)  # compile once per worker, before the clock starts
+        t_start = time.perf_counter()
+        futures = [
+            client.submit(run_point, sweep, p, str(out_dir), key=f"sweep-{p['id']}", pure=False)
+            for p in todo
+        ]
+        bar = _bar(len(todo), progress)
+        for fut in as_completed(futures):
+            row = fut.result()
+            rows[row["run_id"]] = row
+            new_rows.append(row)
+            _write_table(out_dir, list(rows.values()))
+            bar.update(1)
+        bar.close()
+        compute_s = time.perf_counter() - t_start
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return compute_s, new_rows
+
+
+class _NoBar:
+    def update(self, n):
+        pass
+
+    def close(self):
+        pass
+
+
+def _bar(total: int, enabled: bool | None):
+    if enabled is False or (enabled is None and not sys.stderr.isatty()):
+        return _NoBar()
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="run", file=sys.stderr, dynamic_ncols=True)
