@@ -1,0 +1,156 @@
+"""Faults end with a clear error, and SUMO's detector XML is always closed as valid XML."""
+
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+from sumo_iidm.engine.fleet import Fleet
+from sumo_iidm.errors import InputError, RunError
+from sumo_iidm.models import module, parameters
+from sumo_iidm.sumo import nets
+from sumo_iidm.sumo.controller import Controller, SumoOptions
+
+P = parameters("2d-iidm")
+RING = 5000.0
+
+
+def ring_fleet(x, v):
+    return Fleet(
+        model=module("2d-iidm"),
+        P=P.kernel(),
+        L_veh=P.L_veh,
+        dt=0.1,
+        seed=3,
+        ids=np.arange(len(x)),
+        x=x,
+        v=v,
+        ring_length=RING,
+    )
+
+
+def homogeneous(n=100, v=20.0):
+    return ring_fleet(RING - (np.arange(n) + 0.5) * RING / n, np.full(n, v))
+
+
+def controller(f, out, model="2d-iidm", duration=200.0, **opt):
+    return Controller(
+        f, nets.ring(RING), out, model, P, duration, nets.ring_detectors(RING), SumoOptions(**opt)
+    )
+
+
+def test_interrupted_run_leaves_valid_detector_xml(tmp_path):
+    ctl = controller(homogeneous(), tmp_path)
+    with pytest.raises(KeyboardInterrupt), ctl:
+        for k in range(1000):
+            ctl.step()
+            if k == 700:  # past the first 60 s interval
+                raise KeyboardInterrupt
+    root = ET.parse(tmp_path / "detectors" / "e1.xml").getroot()
+    intervals = root.findall("interval")
+    first = [e for e in intervals if e.get("begin") == "0.00"]
+    assert len(first) == 5  # one per loop
+    # 100 vehicles at 20 m/s pass each loop about 0.4 times a minute each: dozens counted.
+    assert sum(int(e.get("nVehContrib")) for e in first) > 20
+    assert ctl.api is None  # closed
+
+
+def test_detectors_count_vehicles_like_the_flow_says(tmp_path):
+    f = homogeneous(100, 20.0)
+    ctl = controller(f, tmp_path)
+    with ctl:
+        for _ in range(600):
+            ctl.step()
+    root = ET.parse(tmp_path / "detectors" / "e1.xml").getroot()
+    first = [e for e in root.findall("interval") if e.get("begin") == "0.00"]
+    # Flow = density * speed: 20 veh/km at about 20 m/s is about 1440 veh/h at every loop.
+    flows = np.array([float(e.get("flow")) for e in first])
+    assert np.all(np.abs(flows - 1440.0) < 200.0)
+
+
+def test_corrupt_network_is_bad_input(tmp_path):
+    bad = tmp_path / "bad.net.xml"
+    bad.write_text("<net><edge id='x'>")
+    with pytest.raises(InputError, match="not valid XML"):
+        nets._road_from_net(bad, ring_length=RING)
+
+
+def test_network_sumo_rejects_is_bad_input_not_a_crash(tmp_path):
+    # Valid XML, but not a SUMO network: libsumo would segfault on it; the preflight refuses.
+    bad = tmp_path / "bad.net.xml"
+    bad.write_text(
+        '<net version="1.20"><edge id="r0" from="a" to="b"><lane id="r0_0"/></edge></net>'
+    )
+    good = nets.ring(RING)
+    road = nets.Road(bad, good.edges, good.offsets, good.lengths, RING)
+    with pytest.raises(InputError, match="SUMO rejects"):
+        Controller(homogeneous(), road, tmp_path / "out", "2d-iidm", P, 10.0).start()
+
+
+def test_missing_network_is_bad_input(tmp_path):
+    good = nets.ring(RING)
+    road = nets.Road(tmp_path / "none.net.xml", good.edges, good.offsets, good.lengths, RING)
+    with pytest.raises(InputError, match="missing"):
+        Controller(homogeneous(), road, tmp_path, "2d-iidm", P, 10.0).start()
+
+
+def test_refused_insertion_is_a_run_error(tmp_path):
+    # Faster than the vType's maxSpeed: SUMO will not insert it.
+    f = homogeneous(50, 20.0)
+    f.v[7] = 60.0
+    with pytest.raises(RunError, match="too high"), controller(f, tmp_path):
+        pass
+
+
+def test_collision_is_a_run_error(tmp_path):
+    # Two vehicles overlapping, so SUMO's collision check fires on the first step.
+    x = np.array([100.0, 98.0])
+    f = ring_fleet(x, np.zeros(2))
+    with pytest.raises(RunError, match="collision"), controller(f, tmp_path) as ctl:
+        ctl.step()
+
+
+def test_sumo_krauss_runs_uncontrolled_and_is_read_from_sumo(tmp_path):
+    f = homogeneous(100, 20.0)
+    x0 = f.x.copy()
+    with controller(f, tmp_path, model="sumo-krauss", krauss_sigma=0.5) as ctl:
+        for _ in range(300):
+            ctl.step()
+        x, v = ctl.read(np.arange(100))
+    assert np.all(x > x0 + 100.0)  # everyone drove on for 30 s
+    assert np.all(v <= P.v_max_kmh / 3.6 + 1e-9)
+    assert np.array_equal(f.x, x0)  # the fleet was not advanced: SUMO drove
+    types = (tmp_path / "sumo" / "types.add.xml").read_text()
+    assert 'carFollowModel="Krauss"' in types and 'sigma="0.5"' in types
+    assert 'tau="1.65"' in types  # T3 + T4/2
+
+
+def test_sumo_idm_leaves_the_open_road_at_its_end(tmp_path):
+    length = 2000.0
+    n = 20
+    x = length - 50.0 - np.arange(n) * 60.0
+    f = Fleet(
+        model=module("2d-iidm"),
+        P=P.kernel(),
+        L_veh=P.L_veh,
+        dt=0.1,
+        seed=3,
+        ids=np.arange(n),
+        x=x,
+        v=np.full(n, 30.0),
+        road_end=length,
+    )
+    road = nets.straight(length, cache=tmp_path / "nets")
+    last = np.full(n, np.nan)
+    last_v = np.full(n, np.nan)
+    with Controller(f, road, tmp_path, "sumo-idm", P, 120.0) as ctl:
+        for _ in range(600):
+            ctl.step()
+            xs, vs = ctl.read(np.arange(n))
+            seen = ~np.isnan(xs)
+            last[seen], last_v[seen] = xs[seen], vs[seen]
+        gone = ~ctl.present
+    assert gone.sum() >= 10
+    # Each vehicle SUMO removed was last seen on the road, within one step of its end.
+    assert np.all(last[gone] <= length)
+    assert np.all(last[gone] + last_v[gone] * 0.1 + 0.5 * P.a_max * 0.01 > length)
