@@ -69,12 +69,12 @@ def parse_vary(spec: str) -> tuple[str, list]:
     key, text = key.strip(), text.strip()
     if not sep or not key or not text:
         raise InputError(f"--vary expects KEY=START:STOP:STEP or KEY=A,B,C, got {spec!r}")
-    if ":" in text:
-        parts = text.split(":")
-        try:
-            start, stop, step = (float(p) for p in parts)
-        except ValueError:
-            raise InputError(f"--vary {key}: START:STOP:STEP must be three numbers") from None
+    parts = text.split(":")
+    if "," not in text and len(parts) > 1 and all(map(_is_number, parts)):
+        # a range; a list item may hold colons too (platoon.leader=constant:50,constant:40)
+        if len(parts) != 3:
+            raise InputError(f"--vary {key}: a range is START:STOP:STEP, got {text!r}")
+        start, stop, step = (float(p) for p in parts)
         if not step > 0 or stop < start or not all(map(math.isfinite, (start, stop, step))):
             raise InputError(f"--vary {key}: need STEP > 0 and STOP >= START")
         n = math.floor((stop - start) / step + _EPS) + 1
@@ -87,6 +87,14 @@ def parse_vary(spec: str) -> tuple[str, list]:
     if any(isinstance(v, str) and not v for v in values):
         raise InputError(f"--vary {key}: empty list item in {text!r}")
     return key, values
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 def expand(sweep: Sweep) -> list[dict]:
@@ -233,8 +241,13 @@ def run_sweep(
     workers: int = 2,
     scheduler: str | None = None,
     progress: bool | None = None,
+    client=None,
 ) -> Outcome:
-    """Run the missing points of `sweep` into `out_dir`; return the whole table."""
+    """Run the missing points of `sweep` into `out_dir`; return the whole table.
+
+    `client`: an open `distributed.Client` to share between sweeps (it is left open);
+    without one, a LocalCluster of `workers` processes (or `scheduler`) is used.
+    """
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
     points = expand(sweep)  # validates the grid before anything is written
@@ -253,7 +266,9 @@ def run_sweep(
     failed = 0
     compute_s = 0.0
     if todo:
-        compute_s, new_rows = _execute(sweep, out_dir, todo, workers, scheduler, progress, rows)
+        compute_s, new_rows = _execute(
+            sweep, out_dir, todo, workers, scheduler, progress, rows, client
+        )
         failed = sum(not r["complete"] for r in new_rows)
     table = read_table(out_dir)
     return Outcome(
@@ -261,20 +276,17 @@ def run_sweep(
     )
 
 
-def _execute(sweep, out_dir, todo, workers, scheduler, progress, rows):
-    from distributed import Client, LocalCluster, as_completed
+def _execute(sweep, out_dir, todo, workers, scheduler, progress, rows, client=None):
+    from distributed import Client, as_completed
 
     models = sorted({base_scenario(sweep).model.name})
     cluster = None
-    if scheduler is None:
+    own = client is None  # a client passed in belongs to the caller: leave it open
+    if not own:
+        pass
+    elif scheduler is None:
         # processes, one thread each: one simulation per process (libsumo), numba holds the GIL
-        cluster = LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-            silence_logs=40,
-        )
+        cluster = local_cluster(workers)
         client = Client(cluster)
     else:
         try:
@@ -285,8 +297,10 @@ def _execute(sweep, out_dir, todo, workers, scheduler, progress, rows):
     try:
         client.run(warm_up, models)  # compile once per worker, before the clock starts
         t_start = time.perf_counter()
+        # keys carry the directory too: sweeps sharing a client must not share task keys
+        tag = hashlib.sha1(str(out_dir.resolve()).encode()).hexdigest()[:8]
         futures = [
-            client.submit(run_point, sweep, p, str(out_dir), key=f"sweep-{p['id']}", pure=False)
+            client.submit(run_point, sweep, p, str(out_dir), key=f"run-{tag}-{p['id']}")
             for p in todo
         ]
         bar = _bar(len(todo), progress)
@@ -299,10 +313,24 @@ def _execute(sweep, out_dir, todo, workers, scheduler, progress, rows):
         bar.close()
         compute_s = time.perf_counter() - t_start
     finally:
-        client.close()
+        if own:
+            client.close()
         if cluster is not None:
             cluster.close()
     return compute_s, new_rows
+
+
+def local_cluster(workers: int):
+    """Worker processes with one thread each (libsumo: one simulation per process)."""
+    from distributed import LocalCluster
+
+    return LocalCluster(
+        n_workers=workers,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
+        silence_logs=40,
+    )
 
 
 class _NoBar:
@@ -319,3 +347,29 @@ def _bar(total: int, enabled: bool | None):
     from tqdm import tqdm
 
     return tqdm(total=total, unit="run", file=sys.stderr, dynamic_ncols=True)
+
+
+def definition(ref: str) -> Sweep:
+    """A sweep definition: a TOML file, or a bundled name under scenarios/sweeps/ (fig3).
+
+    Keys: `scenario` (required), `vary` (list of specs), `seeds`, `overrides`, `model`,
+    `backend`. Kept apart from scenario files, which reject unknown keys.
+    """
+    import tomllib
+
+    from .bundled import path as bundled
+
+    p = Path(ref)
+    if not p.is_file():
+        p = bundled("scenarios") / "sweeps" / f"{ref}.toml"
+        if not p.is_file():
+            raise InputError(f"unknown sweep definition {ref!r}")
+    try:
+        data = tomllib.loads(p.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"malformed TOML in {p}: {exc}") from None
+    known = {f for f in Sweep.__dataclass_fields__}
+    unknown = set(data) - known
+    if unknown or "scenario" not in data:
+        raise InputError(f"{p}: needs 'scenario'; unknown keys {sorted(unknown)}")
+    return Sweep(**data)

@@ -1,0 +1,77 @@
+"""What `sumo-iidm reproduce` runs: durations, ring lengths, grids and seeds.
+
+Choices the paper leaves open, and why:
+
+- Fundamental-diagram sweeps (Figs 1, 3): a 10 km ring, 3600 s, stats over the second
+  half. A 5 km ring lets the megajam branch's single jam dissolve in some runs (finite
+  size); 10 km keeps it, and an hour lets metastable homogeneous states break down where
+  they would. Densities 5..60 veh/km in steps of 1, both initial conditions, 2 seeds.
+- Ring panels (Figs 2, 4): the 5 km ring of `scenarios/ring.toml`, 1200 s, which shows the
+  patterns of the paper's panels; each claim is evaluated over `ring_seeds` seeds, and the
+  share of seeds is the reported probability (metastability: never one lucky seed).
+- Open road (Fig. 5): 1800 s. The pattern forms at the bottleneck within minutes, while
+  the discharge wave from the road end (70 km downstream) cannot reach the window.
+- Platoon (Figs 6, 7): 1200 s per leader speed.
+"""
+
+from dataclasses import dataclass
+
+
+@dataclass
+class Plan:
+    workers: int = 2
+    sumo: bool = True  # the SUMO comparison rows (Krauss, IDM)
+    fd_densities: str = "5:60:1"  # START:STOP:STEP, STOP included
+    fd_seeds: int = 2
+    fd_duration_s: float = 3600.0
+    fd_ring_m: float = 10000.0
+    ring_seeds: int = 10
+    ring_duration_s: float = 1200.0
+    open_road_seeds: int = 2
+    open_road_duration_s: float = 1800.0
+    platoon_seeds: int = 5
+    platoon_duration_s: float = 1200.0
+    platoon_speeds: tuple = (50, 40, 30, 15, 7)
+    sumo_seeds: int = 3
+    sumo_duration_s: float = 1200.0
+    name: str = "full"
+
+    @classmethod
+    def full(cls) -> "Plan":
+        return cls()
+
+    @classmethod
+    def quick(cls) -> "Plan":
+        """A few minutes on 2 cores: coarser grids, shorter runs, fewer seeds."""
+        return cls(
+            fd_densities="6:60:3",
+            fd_seeds=1,
+            fd_duration_s=1800.0,
+            ring_seeds=4,
+            open_road_seeds=1,
+            open_road_duration_s=900.0,
+            platoon_seeds=2,
+            platoon_duration_s=600.0,
+            sumo_seeds=2,
+            sumo_duration_s=600.0,
+            name="quick",
+        )
+
+    @classmethod
+    def tiny(cls) -> "Plan":
+        """For the tests: every stage, on the smallest grid that still exercises it."""
+        return cls(
+            fd_densities="15,45",
+            fd_seeds=1,
+            fd_duration_s=300.0,
+            fd_ring_m=3000.0,
+            ring_seeds=1,
+            ring_duration_s=300.0,
+            open_road_seeds=1,
+            open_road_duration_s=120.0,
+            platoon_seeds=1,
+            platoon_duration_s=200.0,
+            platoon_speeds=(50, 15),
+            sumo=False,
+            name="tiny",
+        )
