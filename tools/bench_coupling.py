@@ -96,11 +96,14 @@ def main() -> None:
                 in_sumo[0] += time.perf_counter() - t0
 
             ctl._simulation_step = timed_step  # splits the controller's time: SUMO vs Python
+            python_side = []
             for _ in range(args.rounds):
+                in_sumo[0] = 0.0
                 t = time.perf_counter()
                 for _ in range(args.block):
                     ctl.step()
                 controlled.append((time.perf_counter() - t) / args.block)
+                python_side.append(controlled[-1] - in_sumo[0] / args.block)
                 to_native(ctl)
                 t = time.perf_counter()
                 for _ in range(args.block):
@@ -113,11 +116,10 @@ def main() -> None:
         finally:
             ctl.close()
     c, n = np.median(controlled), np.median(native)
-    sumo_part = in_sumo[0] / (args.block * args.rounds)
+    py = np.median(python_side)
     print(f"blocks of {args.block} steps, {args.rounds} of each; medians:")
     print(f"  2D-IIDM controller: {c * 1e3:7.2f} ms/step  {c / N * 1e6:.3f} us per vehicle-step")
-    print(f"    of which simulationStep {sumo_part * 1e3:.2f} ms, Python side (stepper, setSpeed,")
-    print(f"    read-backs) {(np.mean(controlled) - sumo_part) * 1e3:.2f} ms")
+    print(f"    of which outside simulationStep (stepper, setSpeed, checks): {py * 1e3:.2f} ms")
     print(f"  SUMO IDM          : {n * 1e3:7.2f} ms/step  {n / N * 1e6:.3f} us per vehicle-step")
     print(f"  ratio controller/IDM: {c / n:.2f} (goal <= 2.0)")
     print("  per block, controller ms:", " ".join(f"{x * 1e3:.1f}" for x in controlled))
