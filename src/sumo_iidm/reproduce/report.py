@@ -195,7 +195,7 @@ def fd_claims(g1, crit1, t1, g3, crit3, t3) -> list[dict]:
         dens = t3["traffic.density_veh_km"]
         mid = t3[(t3["traffic.init"] == "homogeneous") & (dens > k1.value) & (dens < k2.value)]
         s = int((mid["label"] == "S").sum())
-        p = s / max(1, len(mid))
+        p = s / len(mid) if len(mid) else None  # no grid density between K_1 and K_2
         rows.append(
             _row(
                 "fig3-sync",

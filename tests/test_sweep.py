@@ -1,0 +1,118 @@
+"""Sweeps: grid expansion, resume, Dask with 1 and 2 workers, the CLI."""
+
+import os
+
+import pandas as pd
+import pytest
+
+from sumo_iidm.cli import main
+from sumo_iidm.errors import InputError
+from sumo_iidm.sweep import Sweep, definition, expand, parse_vary, read_table, run_sweep
+
+# A ring small and short enough that a run takes a fraction of a second.
+SMALL = ["road.length_m=1000", "run.duration_s=60", "output.record_every_s=5"]
+
+
+def small_sweep(**kw) -> Sweep:
+    args = {
+        "scenario": "ring",
+        "vary": ["traffic.density_veh_km=20:30:10", "traffic.init=homogeneous,megajam"],
+        "seeds": 2,
+        "overrides": SMALL,
+    }
+    args.update(kw)
+    return Sweep(**args)
+
+
+def test_range_includes_stop_when_on_the_grid():
+    assert parse_vary("a=10:20:5") == ("a", [10, 15, 20])
+    assert parse_vary("a=0:1:0.3")[1] == [0.0, 0.3, 0.6, 0.9]  # 1.0 is off the grid
+    assert parse_vary("a=0:0.3:0.1")[1] == [0.0, 0.1, 0.2, 0.3]  # no 0.30000000000000004
+    assert parse_vary("a=5:5:1")[1] == [5]
+
+
+def test_lists_are_toml_values_and_may_hold_colons():
+    assert parse_vary("traffic.init=homogeneous,megajam")[1] == ["homogeneous", "megajam"]
+    assert parse_vary("x=1,2.5,true")[1] == [1, 2.5, True]
+    assert parse_vary("platoon.leader=constant:50,constant:7")[1] == [
+        "constant:50",
+        "constant:7",
+    ]
+
+
+@pytest.mark.parametrize("spec", ["a", "a=", "a=1:2", "a=3:1:1", "a=1:2:0", "a=1,,2"])
+def test_bad_specs_are_input_errors(spec):
+    with pytest.raises(InputError):
+        parse_vary(spec)
+
+
+def test_grid_is_the_product_times_seeds_with_stable_ids():
+    points = expand(small_sweep(seeds=3, first_seed=7))
+    assert len(points) == 2 * 2 * 3
+    assert {p["seed"] for p in points} == {7, 8, 9}
+    assert len({p["id"] for p in points}) == len(points)
+    assert [p["id"] for p in expand(small_sweep(seeds=3, first_seed=7))] == [
+        p["id"] for p in points
+    ]
+
+
+def test_bundled_definitions_load():
+    fig3 = definition("fig3")
+    assert fig3.scenario == "fig3"
+    densities = parse_vary(fig3.vary[0])[1]
+    assert len(densities) >= 40 and len(expand(fig3)) >= 80
+
+
+def _stats(table):
+    cols = ["run_id", "mean_speed_kmh", "min_speed_kmh", "flow_veh_h", "stopped_fraction"]
+    return table[cols].sort_values("run_id").reset_index(drop=True)
+
+
+def test_resume_runs_only_missing_rows(tmp_path):
+    out = tmp_path / "sw"
+    first = run_sweep(small_sweep(), out, workers=1, progress=False)
+    assert first.ran == 8 and first.failed == 0 and len(first.table) == 8
+    assert first.table["complete"].all()
+
+    again = run_sweep(small_sweep(), out, workers=1, progress=False)
+    assert again.ran == 0 and again.skipped == 8
+    pd.testing.assert_frame_equal(_stats(again.table), _stats(first.table))
+
+    # a sweep interrupted after 6 of 8 runs: only the 2 missing rows run
+    kept = first.table.sort_values("run_id").iloc[:6]
+    kept.to_parquet(out / "sweep.parquet", index=False)
+    untouched = out / "runs" / kept.iloc[0]["run_id"] / "summary.json"
+    mtime = os.stat(untouched).st_mtime_ns
+    rest = run_sweep(small_sweep(), out, workers=1, progress=False)
+    assert rest.ran == 2 and len(rest.table) == 8
+    assert os.stat(untouched).st_mtime_ns == mtime
+    pd.testing.assert_frame_equal(_stats(rest.table), _stats(first.table))
+
+    # a larger grid on the same DIR adds only the new points
+    more = run_sweep(small_sweep(seeds=3), out, workers=1, progress=False)
+    assert more.ran == 4 and len(more.table) == 12
+
+
+def test_two_workers_give_the_same_rows_as_one(tmp_path):
+    one = run_sweep(small_sweep(), tmp_path / "one", workers=1, progress=False)
+    two = run_sweep(small_sweep(), tmp_path / "two", workers=2, progress=False)
+    pd.testing.assert_frame_equal(_stats(one.table), _stats(two.table))
+    assert set(one.table["label"]) == set(two.table["label"])
+
+
+def test_a_dir_of_another_sweep_is_refused(tmp_path):
+    run_sweep(small_sweep(seeds=1, vary=["traffic.density_veh_km=20"]), tmp_path, workers=1)
+    other = small_sweep(seeds=1, vary=["traffic.density_veh_km=20"], model="2d-idm")
+    with pytest.raises(InputError, match="another definition"):
+        run_sweep(other, tmp_path, workers=1)
+
+
+def test_cli_sweep_and_its_bad_input(tmp_path, capsys):
+    args = ["sweep", "ring", "--vary", "traffic.density_veh_km=20,25", "--workers", "1"]
+    args += [x for s in SMALL for x in ("--set", s)]
+    assert main([*args, "--out", str(tmp_path / "cli")]) == 0
+    assert "2 runs (0 failed)" in capsys.readouterr().out
+    table = read_table(tmp_path / "cli")
+    assert sorted(table["traffic.density_veh_km"]) == [20, 25]
+    assert main(["sweep", "ring", "--vary", "x=1:2", "--out", str(tmp_path / "bad")]) == 2
+    assert main(["sweep", "ring", "--vary", "road.nope=1", "--out", str(tmp_path / "b2")]) == 2
