@@ -81,8 +81,11 @@ def build_fleet(sc: Scenario) -> Fleet:
         kwargs["bottleneck"] = np.array(
             [bn.start_m, bn.start_m + bn.length_m, bn.gamma, 1.0 - bn.phi]
         )
+    # SUMO's own models drive themselves: their fleet only carries the initial state, so
+    # any of our kernels will do for it.
+    name = "2d-iidm" if sc.model.name in models.SUMO_MODELS else sc.model.name
     return Fleet(
-        model=models.module(sc.model.name),
+        model=models.module(name),
         P=p.kernel(),
         L_veh=p.L_veh,
         dt=sc.run.step_s,

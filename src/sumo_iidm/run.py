@@ -137,9 +137,7 @@ def run(
     ring = sc.road.length_m if sc.setup == "ring" else 0.0
     lo, hi = sc.output.region_m
     traj = TrajectoryWriter(out / "trajectories.parquet", sc.output.accelerations)
-    loops = LoopDetectors(
-        sc.output.detectors_m, sc.output.detector_period_s, p.L_veh, out / "detectors.xml"
-    )
+    loops = None  # the virtual loops, for backends that step the shared fleet
     half = 0.5 * sc.run.duration_s
     stats = RegionStats(half, sc.run.duration_s - half, (hi - lo) / 1000.0)
     engine = None
@@ -149,18 +147,21 @@ def run(
     finished = False
     try:
         engine = make_backend(backend, sc, fleet, out, gui)
+        if engine.virtual_detectors:
+            loops = LoopDetectors(
+                sc.output.detectors_m, sc.output.detector_period_s, p.L_veh, out / "detectors.xml"
+            )
         engine.start()
 
+        def select(x):
+            pos = np.mod(x, ring) if ring else x
+            return (pos >= lo) & (pos <= hi)
+
         def record(t):
-            head, tail = fleet.head, fleet.tail
-            pos = fleet.x[head:tail]
-            if ring:
-                pos = np.mod(pos, ring)
-            idx = head + np.flatnonzero((pos >= lo) & (pos <= hi))
-            x, v = engine.read(idx)
+            ids, x, v, a, T = engine.snapshot(select)
             if ring:
                 x = np.mod(x, ring)
-            traj.add(t, fleet.ids[idx], x, v, fleet.a[idx], fleet.T[idx])
+            traj.add(t, ids, x, v, a, T)
             stats.add(t, v)
 
         record(0.0)
@@ -172,12 +173,13 @@ def run(
             step_wall += time.perf_counter() - t_step
             done += n
             bar.update(n)
-            loops.add(events)
-            if done % period == 0:
-                loops.close_interval(done * dt)
+            if loops is not None:
+                loops.add(events)
+                if done % period == 0:
+                    loops.close_interval(done * dt)
             if done % record_every == 0:
                 record(done * dt)
-            if fleet.head >= fleet.tail:
+            if engine.done():
                 # Everyone has left the open road; the rest of the run is empty road.
                 bar.update(steps - done)
                 done = steps
@@ -196,7 +198,8 @@ def run(
         raise
     finally:
         complete = finished and reason is None
-        loops.finish(done * dt)
+        if loops is not None:
+            loops.finish(done * dt)
         traj.close()
         extra = {}
         if engine is not None:

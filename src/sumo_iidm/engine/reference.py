@@ -17,8 +17,17 @@ class ReferenceBackend:
     def advance(self, n_steps: int) -> Events:
         return self.fleet.advance(n_steps)
 
-    def read(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return self.fleet.x[idx], self.fleet.v[idx]
+    virtual_detectors = True
+
+    def snapshot(self, select):
+        """ids, x, v, a, T of the vehicles for which `select(x)` holds."""
+        f = self.fleet
+        idx = f.head + np.flatnonzero(select(f.x[f.head : f.tail]))
+        return f.ids[idx], f.x[idx], f.v[idx], f.a[idx], f.T[idx]
+
+    def done(self) -> bool:
+        """Every vehicle has left the open road."""
+        return self.fleet.head >= self.fleet.tail
 
     @property
     def collisions(self) -> int:

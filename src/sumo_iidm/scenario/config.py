@@ -70,6 +70,15 @@ class Output:
 
 
 @dataclass
+class Sumo:
+    """Settings of the SUMO backend; SUMO's own models read their vType from here."""
+
+    krauss_sigma: float = 0.5  # Krauss driver imperfection (SUMO's default, set explicitly)
+    tau_s: float | None = None  # SUMO models' tau; default T3 + T4/2 of 2D-IIDM (1.65 s)
+    check_every: int = 100  # steps between full read-backs of SUMO's state
+
+
+@dataclass
 class Scenario:
     name: str
     setup: str
@@ -81,6 +90,7 @@ class Scenario:
     bottleneck: Bottleneck = field(default_factory=Bottleneck)
     platoon: Platoon = field(default_factory=Platoon)
     output: Output = field(default_factory=Output)
+    sumo: Sumo = field(default_factory=Sumo)
     base_dir: Path = field(default=Path("."), repr=False)  # where relative paths point
 
     @property
@@ -100,6 +110,7 @@ _SECTIONS = {
     "bottleneck": Bottleneck,
     "platoon": Platoon,
     "output": Output,
+    "sumo": Sumo,
 }
 
 
@@ -291,6 +302,12 @@ def resolve(sc: Scenario) -> Scenario:
     if not all(isinstance(d, int | float) and 0.0 <= d <= L for d in sc.output.detectors_m):
         raise InputError("scenario key output.detectors_m must list positions on the road")
     sc.output.detectors_m = sorted(float(d) for d in sc.output.detectors_m)
+    if not 0.0 <= sc.sumo.krauss_sigma <= 1.0:
+        raise InputError("scenario key sumo.krauss_sigma must lie in [0, 1]")
+    if sc.sumo.tau_s is not None:
+        _positive("sumo.tau_s", sc.sumo.tau_s)
+    if not isinstance(sc.sumo.check_every, int) or sc.sumo.check_every < 1:
+        raise InputError("scenario key sumo.check_every must be a positive integer")
     return sc
 
 

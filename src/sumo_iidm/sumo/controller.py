@@ -207,7 +207,19 @@ class Controller:
             self.opt.det_period,
         )
         self.api = _api(self.opt.gui)
-        args = [sumo_binary(self.opt.gui), "-c", str(self.files.config), *self.opt.extra_args]
+        # SUMO's warnings and errors are kept in a log beside the results; on the terminal
+        # a repeated warning (e.g. a native model's emergency braking) is shown only 5 times.
+        log = self.out_dir / "sumo.log"
+        args = [
+            sumo_binary(self.opt.gui),
+            "-c",
+            str(self.files.config),
+            "--error-log",
+            str(log),
+            "--aggregate-warnings",
+            "5",
+            *self.opt.extra_args,
+        ]
         if self.opt.gui:
             args += ["--start", "true"]
         preflight(self.files)
@@ -264,21 +276,24 @@ class Controller:
         """Simulated time of the current state (the fleet's clock)."""
         return self.steps * self.dt
 
-    def step(self) -> None:
+    def step(self):
+        """Advance one step; return the fleet's detector crossings (None for SUMO's models)."""
+        events = None
         if self.native:
             self._api_call(self._simulation_step)
             self.steps += 1
             for vid in self._arrived():
                 self.present[self.index[vid]] = False
         else:
-            self._controlled_step()
+            events = self._controlled_step()
         self._check_events()
         if not self.native and self.opt.check_every > 0 and self.steps % self.opt.check_every == 0:
             self.check()
+        return events
 
-    def _controlled_step(self) -> None:
+    def _controlled_step(self):
         f = self.fleet
-        f.advance(1)
+        events = f.advance(1)
         head, tail = f.head, f.tail
         ids = self.ids
         if head > self._head:
@@ -307,6 +322,7 @@ class Controller:
             ) from None
         self._api_call(self._simulation_step)
         self.steps += 1
+        return events
 
     def _check_events(self) -> None:
         colliding = self._collisions()

@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError, RunError
+from ..record.detectors import detector_id
 
 RING_EDGES = 100
 RUNOFF = 10.0  # m of lane beyond the road end (see the module docstring)
@@ -331,14 +332,14 @@ def road_detectors(start: float = 626000.0, end: float = 632000.0, spacing: floa
 def detectors_xml(road: Road, positions, output: Path, period: float = 60.0) -> str:
     """An additional file of E1 induction loops at unwrapped `positions`, all writing `output`."""
     root = ET.Element("additional")
-    for k, x in enumerate(np.asarray(positions, dtype=np.float64)):
+    for x in np.asarray(positions, dtype=np.float64):
         if not road.is_ring and not 0.0 <= x <= road.road_end:
             raise InputError(f"detector at {x} m lies outside the road [0, {road.road_end}] m")
         lane, pos = road.lane_of(x)
         ET.SubElement(
             root,
             "inductionLoop",
-            id=f"e1_{k}",
+            id=detector_id(float(x)),
             lane=lane,
             pos=repr(pos),
             period=repr(float(period)),
