@@ -46,7 +46,16 @@ def main() -> int:
     t_uncal = time.perf_counter() - t0
 
     models = tuple(m for m in args.models.split(",") if m)
-    result = cross_validate(paths, models, eval_runs=args.runs, workers=args.workers)
+    result = cross_validate(
+        paths,
+        models,
+        eval_runs=args.runs,
+        workers=args.workers,
+        progress=lambda f: print(
+            f"  {f['model']} on {f['train']}: held-out {f['held_out_speed_coverage']:.1%}",
+            flush=True,
+        ),
+    )
     print("\ncross-validation (calibrate on one run, evaluate on the other three):\n")
     print(markdown(result))
     for m, s in result["summary"].items():

@@ -158,3 +158,22 @@ def test_real_run_uncalibrated_2d_iidm_scores_in_the_documented_range(tmp_path):
     assert summary["mean_speed_coverage"] == pytest.approx(
         np.mean([p["speed_coverage"] for p in summary["pairs"]])
     )
+
+
+def test_cross_validation_improves_held_out_fit_of_a_deterministic_model(tmp_path):
+    from test_openacc import write_platoon_csv
+
+    from sumo_iidm.validation.crossval import cross_validate, markdown
+
+    paths = []
+    for k, n in enumerate((900, 1000)):
+        t, v2 = leader_profile(n)
+        v3, gap = fleet_follower("idm", {"T": 1.0, "a_max": 1.5}, v2, 0.0, 4.0)
+        paths.append(write_platoon_csv(tmp_path / f"run{k}.csv", t, {2: v2, 3: v3}, {2: gap}))
+    result = cross_validate(paths, ("idm",), eval_runs=1, workers=1)
+    assert len(result["folds"]) == 2 and all(len(f["held_out"]) == 1 for f in result["folds"])
+    for fold, other in zip(result["folds"], reversed(result["uncalibrated"]), strict=True):
+        assert fold["held_out"][0]["run"] == other["run"]
+        assert fold["held_out"][0]["rmse_gap_m"] < 0.2 * other["rmse_gap_m"]
+    table = markdown(result)
+    assert table.count("| idm |") == 3

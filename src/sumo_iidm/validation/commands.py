@@ -2,6 +2,7 @@
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 from ..errors import InputError
@@ -173,12 +174,21 @@ def crossval_command(args) -> int:
         seed=args.seed,
         maxiter=args.maxiter,
         popsize=args.popsize,
+        progress=_fold_done,
     )
     table = markdown(result)
     write_atomic(out / "crossval.md", table)
     write_atomic(out / "crossval.json", _json(result))
     print(table, end="")
     return 0
+
+
+def _fold_done(fold: dict) -> None:
+    print(
+        f"{fold['model']} trained on {fold['train']}: held-out speed coverage "
+        f"{fold['held_out_speed_coverage']:.1%} ({fold['calibration_s']:.0f} s)",
+        file=sys.stderr,
+    )
 
 
 def spread_command(args) -> int:

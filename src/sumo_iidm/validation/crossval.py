@@ -65,11 +65,13 @@ def cross_validate(
     maxiter: int = cal.Settings.maxiter,
     popsize: int = cal.Settings.popsize,
     workers: int | None = None,
+    progress=None,
 ) -> dict:
     """Leave-all-but-one-in: each run in turn is the training set, the rest held out.
 
     Also scores every model uncalibrated (preset parameters) on every run. `workers`
-    processes run the folds in parallel (default: the CPU count).
+    processes run the folds in parallel (default: the CPU count); `progress(fold)` is
+    called as each fold finishes.
     """
     paths = [str(Path(p)) for p in paths]
     base = cal.Settings(fit=(), runs=runs, seed=seed, maxiter=maxiter, popsize=popsize)
@@ -81,13 +83,18 @@ def cross_validate(
     plain = [(m, p, eval_runs, seed + HELD_OUT_SEED) for m in models for p in paths]
     t0 = time.perf_counter()
     workers = workers or os.cpu_count() or 1
-    if workers > 1:
-        with ProcessPoolExecutor(workers) as pool:
-            uncal = list(pool.map(_uncalibrated, plain))
-            results = list(pool.map(_fold, folds))
-    else:
-        uncal = [_uncalibrated(t) for t in plain]
-        results = [_fold(t) for t in folds]
+    pool = ProcessPoolExecutor(workers) if workers > 1 else None
+    mapper = pool.map if pool else map
+    try:
+        uncal = list(mapper(_uncalibrated, plain))
+        results = []
+        for fold in mapper(_fold, folds):
+            results.append(fold)
+            if progress:
+                progress(fold)
+    finally:
+        if pool:
+            pool.shutdown()
     summary = {
         m: {
             "uncalibrated_speed_coverage": float(
