@@ -43,6 +43,24 @@ def register(sub) -> None:
     p.add_argument("--out", required=True, type=Path, help="output directory")
     p.set_defaults(handler=_run)
 
+    p = sub.add_parser("compare", help="run a scenario with several models, side by side")
+    p.add_argument("scenario", help="a scenario TOML file, or a bundled name")
+    p.add_argument(
+        "--models",
+        default="2d-iidm,2d-idm,sumo-krauss,sumo-idm",
+        help="comma-separated model names (default: %(default)s)",
+    )
+    p.add_argument(
+        "--backend",
+        default="sumo",
+        choices=run_mod.BACKENDS,
+        help="backend of the paper's models (SUMO's models always run on SUMO)",
+    )
+    p.add_argument("--seed", type=int)
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument("--out", required=True, type=Path)
+    p.set_defaults(handler=_compare)
+
     p = sub.add_parser("detectors", help="a run's detector XML as a table")
     p.add_argument("run_dir", type=Path)
     p.add_argument("--format", choices=("csv", "parquet"), default="csv")
@@ -61,6 +79,21 @@ def _run(args) -> int:
         f"mean speed {speed if speed is None else round(speed, 1)} km/h, "
         f"flow {stats['flow_veh_h']:.0f} veh/h -> {args.out}"
     )
+    return 0
+
+
+def _compare(args) -> int:
+    from .compare import compare, parse_models
+
+    models = parse_models(args.models)
+    extra = {} if args.seed is None else {"run.seed": args.seed}
+    table = compare(args.scenario, models, args.out, args.overrides, extra, args.backend)
+    for _, row in table.iterrows():
+        print(
+            f"{row['model']:>14}: {row['label']}, mean speed {row['mean_speed_kmh']:.1f} km/h, "
+            f"flow {row['flow_veh_h']:.0f} veh/h"
+        )
+    print(f"comparison -> {args.out / 'comparison.md'}")
     return 0
 
 

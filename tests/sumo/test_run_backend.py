@@ -1,0 +1,139 @@
+"""`run --backend sumo` end to end: same outputs as the reference, SUMO's own loops, faults."""
+
+import json
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from sumo_iidm.cli import main
+from sumo_iidm.compare import compare
+from sumo_iidm.record.detector_table import read_e1, read_run_detectors
+from sumo_iidm.run import run
+from sumo_iidm.scenario import load
+
+RING = ["run.duration_s=300", "traffic.density_veh_km=31"]
+
+
+@pytest.fixture(scope="module")
+def ring_runs(tmp_path_factory):
+    base = tmp_path_factory.mktemp("ring")
+    s = run(load("ring", RING), base / "sumo", backend="sumo")
+    r = run(load("ring", RING), base / "ref", plot=False)
+    return base, s, r
+
+
+def test_sumo_run_records_sumo_state_equal_to_the_reference(ring_runs):
+    base, s, _ = ring_runs
+    a = pd.read_parquet(base / "sumo" / "trajectories.parquet")
+    b = pd.read_parquet(base / "ref" / "trajectories.parquet")
+    assert len(a) == len(b) == 155 * 301
+    assert np.array_equal(a["id"], b["id"]) and np.array_equal(a["t"], b["t"])
+    assert np.max(np.abs(a["x"] - b["x"])) <= 1e-6
+    assert np.max(np.abs(a["v"] - b["v"])) <= 1e-9
+    assert s["backend"] == "sumo" and s["complete"] and s["sumo"]["controlled"]
+    assert s["sumo"]["checks"] == 30  # every 100 steps SUMO's state was verified
+    for f in ("summary.json", "scenario.toml", "spacetime.png", "run.sumocfg"):
+        assert (base / "sumo" / f).is_file()
+
+
+def test_sumo_loops_count_what_the_virtual_loops_count(ring_runs):
+    base, _, _ = ring_runs
+    sumo = read_e1(base / "sumo" / "detectors" / "e1.xml")
+    virtual = read_e1(base / "sumo" / "detectors.xml")
+    assert set(sumo["id"]) == set(virtual["id"])  # the same loops, by position
+    per_loop_sumo = sumo.groupby("id")["nVehContrib"].sum()
+    per_loop_virtual = virtual.groupby("id")["nVehContrib"].sum()
+    # Both count every vehicle passing a loop; at most the one on a loop at the end differs.
+    assert np.all(np.abs(per_loop_sumo - per_loop_virtual) <= 1)
+    assert per_loop_sumo.sum() > 600  # 155 vehicles lapping a 5 km ring at ~50 km/h
+    table = read_run_detectors(base / "sumo")
+    assert set(table["source"]) == {"detectors.xml", "e1.xml"}
+
+
+def test_native_sumo_model_runs_and_a_symmetric_ring_stays_symmetric(tmp_path):
+    # SUMO's IDM is deterministic: from equal spacing and equal speeds every vehicle does
+    # the same thing, so the ring stays homogeneous.
+    s = run(load("ring", [*RING, "model.name=sumo-idm"]), tmp_path / "idm", backend="sumo")
+    assert s["complete"] and not s["sumo"]["controlled"]
+    traj = pd.read_parquet(tmp_path / "idm" / "trajectories.parquet")
+    last = traj[traj["t"] == traj["t"].max()]
+    assert last["v"].std() < 1e-6
+    assert not (tmp_path / "idm" / "detectors.xml").exists()  # only SUMO's own loops
+    ET.parse(tmp_path / "idm" / "detectors" / "e1.xml")
+
+
+def test_native_models_need_the_sumo_backend(capsys, tmp_path):
+    code = main(
+        [
+            "run",
+            "ring",
+            "--backend",
+            "reference",
+            "--model",
+            "sumo-krauss",
+            "--out",
+            str(tmp_path / "x"),
+        ]
+    )
+    assert code == 2
+    assert "runs only with --backend sumo" in capsys.readouterr().err
+
+
+def test_compare_writes_table_and_figures(tmp_path):
+    table = compare("ring", ["2d-iidm", "sumo-idm"], tmp_path, ["run.duration_s=120"])
+    assert list(table["model"]) == ["2d-iidm", "sumo-idm"]
+    csv = pd.read_csv(tmp_path / "comparison.csv")
+    assert csv["mean_speed_kmh"].between(10, 130).all()
+    assert "| sumo-idm |" in (tmp_path / "comparison.md").read_text()
+    for f in ("spacetime.png", "fundamental.png"):
+        assert (tmp_path / f).stat().st_size > 10_000
+
+
+def test_sumo_collision_fails_the_run_with_a_reason(tmp_path, monkeypatch, capsys):
+    from sumo_iidm import road
+
+    real = road.initial_positions
+
+    def overlapping(sc):
+        x, v = real(sc)
+        x[1] = x[0] - 1.0
+        return x, v
+
+    monkeypatch.setattr(road, "initial_positions", overlapping)
+    code = main(
+        [
+            "run",
+            "ring",
+            "--backend",
+            "sumo",
+            "--set",
+            "run.duration_s=20",
+            "--out",
+            str(tmp_path / "c"),
+        ]
+    )
+    assert code == 1
+    assert "run failed" in capsys.readouterr().err
+    s = json.loads((tmp_path / "c" / "summary.json").read_text())
+    assert s["complete"] is False and s["reason"]
+    ET.parse(tmp_path / "c" / "detectors" / "e1.xml")  # closed, valid XML
+
+
+def test_unrepresentable_ring_length_is_bad_input(capsys, tmp_path):
+    code = main(
+        [
+            "run",
+            "ring",
+            "--backend",
+            "sumo",
+            "--set",
+            "road.length_m=5000.123",
+            "--out",
+            str(tmp_path / "x"),
+        ]
+    )
+    assert code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "Traceback" not in err[0]
