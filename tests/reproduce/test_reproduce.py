@@ -20,6 +20,15 @@ def test_evaluate_gives_the_share_over_seeds():
     assert none["holds"] is None and "boom" in none["measured"]
 
 
+def test_a_platoon_whose_leader_ignored_v_l_is_not_a_result():
+    c = Claim("p", "6/7", "concave", "job", "concave-or-linear", leader_kmh=50.0)
+    runs = [{"complete": True, "label": "concave-or-linear", "mean_speed_kmh": 113.0}]
+    ev = evaluate(c, runs)
+    assert ev["holds"] is None and "set-up not reproduced" in ev["measured"]
+    runs[0]["mean_speed_kmh"] = 49.0
+    assert evaluate(c, runs)["holds"] is True
+
+
 def test_sumo_rows_say_when_the_backend_is_missing(monkeypatch):
     monkeypatch.setattr(report, "sumo_available", lambda: False)
     plan = Plan.tiny()

@@ -29,7 +29,9 @@ class Claim:
     outcome: str  # name in OUTCOMES
     model: str = "2d-iidm"
     backend: str = "reference"
-    note: str = ""
+    # platoon: the leader's prescribed speed; runs whose mean speed is far from it did not
+    # reproduce the set-up (e.g. a backend that ignores the leader's profile)
+    leader_kmh: float | None = None
 
 
 def _label(run) -> str:
@@ -44,6 +46,7 @@ OUTCOMES = {
     "has J": lambda r: "J" in _label(r),
     "jammed": lambda r: (r.get("min_speed_kmh") or 0.0) < STOP_KMH,
     "not jammed": lambda r: (r.get("min_speed_kmh") or 0.0) >= STOP_KMH,
+    "no S": lambda r: bool(_label(r)) and "S" not in _label(r),
     "WSP": lambda r: _label(r) == "WSP",
     "LSP": lambda r: _label(r) == "LSP",
     "GP": lambda r: _label(r) == "GP",
@@ -77,9 +80,17 @@ def paper_claims(speeds) -> list[Claim]:
         Claim(
             "fig2b",
             "2b",
-            "2D-IDM, 22 veh/km from homogeneous: wide moving jams emerge (F->J)",
+            "2D-IDM, 22 veh/km from homogeneous: wide moving jams emerge, vehicles stop (F->J)",
             "fig2b",
-            "has J",
+            "jammed",
+            model="2d-idm",
+        ),
+        Claim(
+            "fig2b-noS",
+            "2b",
+            "2D-IDM, 22 veh/km from homogeneous: no synchronized flow (F or F+J, never S)",
+            "fig2b",
+            "no S",
             model="2d-idm",
         ),
         Claim(
@@ -134,6 +145,7 @@ def paper_claims(speeds) -> list[Claim]:
                 "concave or linear along the platoon",
                 f"fig6-{v}",
                 "concave-or-linear",
+                leader_kmh=float(v),
             )
         )
     return claims
@@ -164,6 +176,7 @@ def sumo_claims(paper: list[Claim]) -> list[Claim]:
                     c.outcome,
                     model=model,
                     backend="sumo",
+                    leader_kmh=c.leader_kmh,
                 )
             )
     return out
@@ -183,6 +196,16 @@ def evaluate(claim: Claim, runs: list[dict]) -> dict:
     speeds = [r["mean_speed_kmh"] for r in done if r.get("mean_speed_kmh") is not None]
     mean_v = f", mean speed {sum(speeds) / len(speeds):.0f} km/h" if speeds else ""
     label_text = ", ".join(f"{k} x{n}" for k, n in sorted(labels.items()))
+    if claim.leader_kmh and speeds:
+        v = sum(speeds) / len(speeds)
+        if abs(v - claim.leader_kmh) > 0.25 * claim.leader_kmh:
+            return {
+                "measured": f"set-up not reproduced: platoon mean speed {v:.0f} km/h, "
+                f"leader prescribed {claim.leader_kmh:g} km/h (labels {label_text})",
+                "p": None,
+                "n": len(hits),
+                "holds": None,
+            }
     return {
         "measured": f"P({claim.outcome}) = {sum(hits)}/{len(hits)}; labels {label_text}{mean_v}",
         "p": p,

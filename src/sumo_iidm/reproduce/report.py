@@ -318,6 +318,19 @@ def _first_label(table):
     return done.sort_values("seed").iloc[0]["label"] if len(done) else "-"
 
 
+def _sumo_line(plan: Plan) -> str:
+    if not plan.sumo:
+        return "- SUMO comparison rows: skipped (--no-sumo)."
+    if not sumo_available():
+        return (
+            "- SUMO comparison rows: **not run, the SUMO backend is not available in this build**."
+        )
+    return (
+        f"- SUMO comparison rows (Krauss, IDM): SUMO backend, {plan.sumo_seeds} seeds, "
+        f"{plan.sumo_duration_s:g} s, same scenarios with SUMO's own car-following model."
+    )
+
+
 def _fmt_holds(h) -> str:
     return {True: "yes", False: "**no**"}.get(h, "not run")
 
@@ -347,6 +360,8 @@ def render(plan: Plan, claims: pd.DataFrame, crit, wall_s: float) -> str:
             f"- Platoon (Figs 6, 7): 25 cars, {plan.platoon_duration_s:g} s, "
             f"{plan.platoon_seeds} seed(s) per leader speed."
         ),
+        "",
+        _sumo_line(plan),
         "",
         "A claim holds when the share P of seeds that show the stated outcome is at least 1/2.",
         "Metastable outcomes depend on duration and ring length; P is measured for those above.",
