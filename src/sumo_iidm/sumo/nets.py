@@ -241,13 +241,9 @@ def cache_dir() -> Path:
 
 def bundled_dir() -> Path:
     """The committed nets: the installed package data, or sumo_nets/ in a source checkout."""
-    try:
-        path = Path(str(resources.files("sumo_iidm.bundled.nets")))
-        if path.is_dir():
-            return path
-    except ModuleNotFoundError:
-        pass
-    return Path(__file__).resolve().parents[3] / "sumo_nets"
+    from ..bundled import path
+
+    return path("nets")
 
 
 def _label(value: float, what: str) -> str:
