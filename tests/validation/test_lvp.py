@@ -97,6 +97,15 @@ def test_metrics_count_only_masked_samples():
     )
 
 
+def test_interval_score_charges_width_and_misses():
+    b = metrics.Band(np.zeros(3), np.full(3, 0.5), np.ones(3))
+    score = metrics.interval_score(np.array([0.5, 1.5, -0.1]), b, alpha=0.1)
+    np.testing.assert_allclose(score, [1.0, 1.0 + 20 * 0.5, 1.0 + 20 * 0.1])
+    # A band twice as wide around the same samples covers them all but scores worse.
+    wide = metrics.Band(np.full(3, -2.0), np.full(3, 0.5), np.full(3, 3.0))
+    assert metrics.interval_score(np.full(3, 0.5), wide).mean() > score[0]
+
+
 def test_calibration_recovers_the_idm_time_gap():
     run = synthetic_run("idm", {"T": 1.1, "a_max": 1.4})
     start = Model("idm", parameters("idm"))
@@ -170,7 +179,7 @@ def test_cross_validation_improves_held_out_fit_of_a_deterministic_model(tmp_pat
         t, v2 = leader_profile(n)
         v3, gap = fleet_follower("idm", {"T": 1.0, "a_max": 1.5}, v2, 0.0, 4.0)
         paths.append(write_platoon_csv(tmp_path / f"run{k}.csv", t, {2: v2, 3: v3}, {2: gap}))
-    result = cross_validate(paths, ("idm",), eval_runs=1, workers=1)
+    result = cross_validate(paths, ("idm",), eval_runs=1, maxiter=3, popsize=4, workers=1)
     assert len(result["folds"]) == 2 and all(len(f["held_out"]) == 1 for f in result["folds"])
     for fold, other in zip(result["folds"], reversed(result["uncalibrated"]), strict=True):
         assert fold["held_out"][0]["run"] == other["run"]

@@ -7,6 +7,9 @@ Objective, minimised over the chosen parameters within `BOUNDS`:
   fixed seeds seed..seed+runs-1 at every evaluation (common random numbers), so the
   objective is a deterministic, if piecewise-constant, function of the parameters.
 - deterministic models (IDM, IIDM): the gap RMSE (m), averaged over pairs.
+With `objective="interval"` stochastic models minimise instead the interval score of the band
+(metrics.interval_score), speed in m/s plus gap / `GAP_SCALE_S`: coverage alone rewards ever
+wider bands, the interval score does not.
 Method: differential evolution (derivative-free, bounded; copes with the plateaus of a
 coverage objective), started from the current parameter values; deterministic objectives
 are smooth enough to be polished by L-BFGS-B afterwards.
@@ -42,7 +45,9 @@ BOUNDS = {
     "delta": (1.0, 8.0),
 }
 TIE_BREAK_PER_M = 1e-3
-PENALTY = 10.0  # an invalid parameter combination (e.g. v_c >= v_max): worse than any score
+GAP_SCALE_S = 10.0  # s: a 10 m gap error weighs like a 1 m/s speed error
+OBJECTIVES = ("coverage", "interval")
+PENALTY = 1e6  # an invalid parameter combination (e.g. v_c >= v_max): worse than any score
 
 # What crossval and the bench fit by default: the parameters that shape car following.
 DEFAULT_FIT = {
@@ -62,6 +67,7 @@ class Settings:
     maxiter: int = 6  # differential-evolution generations
     popsize: int = 5  # population = popsize x number of fitted parameters
     optimizer_seed: int = 0
+    objective: str = "coverage"  # or "interval" (stochastic models only)
 
 
 @dataclass(frozen=True)
@@ -96,17 +102,23 @@ def score(model: Model, problems: Problems, runs: int, seed: int) -> dict:
         "rmse_speed_ms": float(np.mean([r.rmse_speed_ms for r in results])),
         "rmse_gap_m": float(np.mean([r.rmse_gap_m for r in results])),
         "mean_speed_band_ms": float(np.mean([r.mean_speed_band_ms for r in results])),
+        "interval_score_speed_ms": float(np.mean([r.interval_score_speed_ms for r in results])),
+        "interval_score_gap_m": float(np.mean([r.interval_score_gap_m for r in results])),
     }
 
 
-def objective(model: Model, scores: dict) -> float:
+def objective(model: Model, scores: dict, kind: str = "coverage") -> float:
+    if model.stochastic and kind == "interval":
+        return scores["interval_score_speed_ms"] + scores["interval_score_gap_m"] / GAP_SCALE_S
     if model.stochastic:
         cov = 0.5 * (scores["speed_coverage"] + scores["gap_coverage"])
         return 1.0 - cov + TIE_BREAK_PER_M * scores["rmse_gap_m"]
     return scores["rmse_gap_m"]
 
 
-def objective_name(model: Model) -> str:
+def objective_name(model: Model, kind: str = "coverage") -> str:
+    if model.stochastic and kind == "interval":
+        return f"interval score: speed (m/s) + gap (m) / {GAP_SCALE_S:g} s"
     if model.stochastic:
         return "1 - mean(speed, gap coverage) + 1e-3/m * gap RMSE"
     return "gap RMSE (m)"
@@ -127,6 +139,8 @@ def check_fit(model: Model, fit: tuple[str, ...]) -> None:
 def calibrate(runs: list[PlatoonRun], start: Model, settings: Settings) -> Calibration:
     """Fit `settings.fit` of `start` to the lead-vehicle problems of `runs`."""
     check_fit(start, settings.fit)
+    if settings.objective not in OBJECTIVES:
+        raise InputError(f"objective must be one of {', '.join(OBJECTIVES)}")
     if settings.runs < 1:
         raise InputError(f"runs must be >= 1 (got {settings.runs})")
     problems = collect_problems(runs)
@@ -145,7 +159,7 @@ def calibrate(runs: list[PlatoonRun], start: Model, settings: Settings) -> Calib
             m = model_at(x)
         except ParameterError:
             return PENALTY
-        value = objective(m, score(m, problems, settings.runs, settings.seed))
+        value = objective(m, score(m, problems, settings.runs, settings.seed), settings.objective)
         return value if math.isfinite(value) else PENALTY
 
     t0 = time.perf_counter()
@@ -167,7 +181,7 @@ def calibrate(runs: list[PlatoonRun], start: Model, settings: Settings) -> Calib
     return Calibration(
         model=fitted,
         start=start,
-        objective=objective_name(start),
+        objective=objective_name(start, settings.objective),
         value=best,
         start_value=start_value,
         scores=score(fitted, problems, settings.runs, settings.seed),

@@ -80,6 +80,10 @@ def register(subparsers) -> None:
 
 
 def _budget_options(p) -> None:
+    p.add_argument(
+        "--objective", choices=cal.OBJECTIVES, default="coverage",
+        help="stochastic models: band coverage (default) or the band's interval score",
+    )  # fmt: skip
     p.add_argument("--maxiter", type=_positive, default=cal.Settings.maxiter)
     p.add_argument("--popsize", type=_positive, default=cal.Settings.popsize)
 
@@ -134,7 +138,12 @@ def calibrate_command(args) -> int:
     start = load_model(args.model, args.params, args.set)
     runs = [read_run(p) for p in args.data]
     settings = cal.Settings(
-        fit=args.fit, runs=args.runs, seed=args.seed, maxiter=args.maxiter, popsize=args.popsize
+        fit=args.fit,
+        runs=args.runs,
+        seed=args.seed,
+        maxiter=args.maxiter,
+        popsize=args.popsize,
+        objective=args.objective,
     )
     cal.check_fit(start, settings.fit)
     out = _out_dir(args.out, "params.toml")
@@ -174,6 +183,7 @@ def crossval_command(args) -> int:
         seed=args.seed,
         maxiter=args.maxiter,
         popsize=args.popsize,
+        objective=args.objective,
         progress=_fold_done,
     )
     table = markdown(result)

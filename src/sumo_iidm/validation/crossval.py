@@ -29,6 +29,7 @@ def _scores(run, model, runs, seed) -> dict:
         "rmse_speed_ms": float(np.mean([p.rmse_speed_ms for p in r.pairs])),
         "rmse_gap_m": float(np.mean([p.rmse_gap_m for p in r.pairs])),
         "mean_speed_band_ms": float(np.mean([p.mean_speed_band_ms for p in r.pairs])),
+        "interval_score_speed_ms": float(np.mean([p.interval_score_speed_ms for p in r.pairs])),
     }
 
 
@@ -37,12 +38,16 @@ def _fold(task) -> dict:
     name, train, test, settings, eval_runs = task
     runs = {p: read_run(p) for p in [train, *test]}
     fitted = cal.calibrate([runs[train]], load_model(name), settings)
-    held = [_scores(runs[p], fitted.model, eval_runs, settings.seed + HELD_OUT_SEED) for p in test]
+    # Scored like the held-out runs (same ensemble size and seeds), so the two compare.
+    eval_seed = settings.seed + HELD_OUT_SEED
+    in_sample = _scores(runs[train], fitted.model, eval_runs, eval_seed)
+    held = [_scores(runs[p], fitted.model, eval_runs, eval_seed) for p in test]
     return {
         "model": name,
         "train": runs[train].name,
         "fitted": {k: getattr(fitted.model.params, k) for k in settings.fit},
-        "in_sample": fitted.scores,
+        "in_sample": in_sample,
+        "objective": fitted.objective,
         "held_out": held,
         "held_out_speed_coverage": float(np.mean([h["speed_coverage"] for h in held])),
         "held_out_gap_coverage": float(np.mean([h["gap_coverage"] for h in held])),
@@ -64,6 +69,7 @@ def cross_validate(
     seed: int = 0,
     maxiter: int = cal.Settings.maxiter,
     popsize: int = cal.Settings.popsize,
+    objective: str = "coverage",
     workers: int | None = None,
     progress=None,
 ) -> dict:
@@ -74,7 +80,9 @@ def cross_validate(
     called as each fold finishes.
     """
     paths = [str(Path(p)) for p in paths]
-    base = cal.Settings(fit=(), runs=runs, seed=seed, maxiter=maxiter, popsize=popsize)
+    base = cal.Settings(
+        fit=(), runs=runs, seed=seed, maxiter=maxiter, popsize=popsize, objective=objective
+    )
     folds = [
         (m, train, [p for p in paths if p != train], replace(base, fit=cal.DEFAULT_FIT[m]), eval_runs)
         for m in models
@@ -115,7 +123,13 @@ def cross_validate(
     return {
         "files": paths,
         "models": list(models),
-        "calibration": {"runs": runs, "seed": seed, "maxiter": maxiter, "popsize": popsize},
+        "calibration": {
+            "runs": runs,
+            "seed": seed,
+            "maxiter": maxiter,
+            "popsize": popsize,
+            "objective": objective,
+        },
         "evaluation": {"runs": eval_runs, "seed": seed + HELD_OUT_SEED},
         "fit": {m: list(cal.DEFAULT_FIT[m]) for m in models},
         "uncalibrated": uncal,
@@ -129,15 +143,16 @@ def markdown(result: dict) -> str:
     """Per model and training run: in-sample and held-out coverage; then the summary."""
     lines = [
         "| model | trained on | in-sample speed cov. | held-out speed cov. | held-out gap cov."
-        + " | held-out gap RMSE (m) |",
-        "| --- | --- | --- | --- | --- | --- |",
+        + " | held-out speed band (m/s) | held-out RMSE speed (m/s) | gap (m) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in result["folds"]:
-        rmse = np.mean([h["rmse_gap_m"] for h in r["held_out"]])
+        held = {k: np.mean([h[k] for h in r["held_out"]]) for k in r["held_out"][0] if k != "run"}
         lines.append(
             f"| {r['model']} | {_short(r['train'])} | {r['in_sample']['speed_coverage']:.1%} | "
             f"{r['held_out_speed_coverage']:.1%} | {r['held_out_gap_coverage']:.1%} | "
-            f"{rmse:.2f} |"
+            f"{held['mean_speed_band_ms']:.2f} | {held['rmse_speed_ms']:.2f} | "
+            f"{held['rmse_gap_m']:.2f} |"
         )
     lines += [
         "",
@@ -151,7 +166,11 @@ def markdown(result: dict) -> str:
             f"{s['in_sample_speed_coverage']:.1%} | {s['held_out_speed_coverage']:.1%} | "
             f"{s['held_out_gap_coverage']:.1%} |"
         )
-    lines += ["", "Coverage: fraction of recorded samples inside the simulated 5-95 % band."]
+    lines += [
+        "",
+        "Coverage: fraction of recorded samples inside the simulated 5-95 % band; a"
+        + " deterministic model's band has zero width, so compare it by RMSE of the median.",
+    ]
     return "\n".join(lines) + "\n"
 
 

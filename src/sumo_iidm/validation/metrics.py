@@ -42,6 +42,17 @@ def coverage(recorded: np.ndarray, b: Band, mask: np.ndarray, atol: float = ATOL
     return float(inside(recorded, b, atol)[mask].sum() / n) if n else float("nan")
 
 
+def interval_score(recorded: np.ndarray, b: Band, alpha: float = LOW_Q + 1 - HIGH_Q):
+    """Per-sample interval score of the central (1 - alpha) band (Gneiting & Raftery 2007).
+
+    Width plus 2/alpha times the distance by which the sample falls outside: a proper score,
+    minimised by the true quantiles, so unlike coverage it does not reward a wider band.
+    """
+    below = np.maximum(b.low - recorded, 0.0)
+    above = np.maximum(recorded - b.high, 0.0)
+    return b.width + (2.0 / alpha) * (below + above)
+
+
 def rmse(simulated: np.ndarray, recorded: np.ndarray, mask: np.ndarray | None = None) -> float:
     err = simulated - recorded if mask is None else (simulated - recorded)[mask]
     return float(np.sqrt(np.mean(err * err))) if err.size else float("nan")

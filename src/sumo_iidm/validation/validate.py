@@ -34,6 +34,8 @@ class PairResult:
     rmse_gap_m: float
     mean_speed_band_ms: float  # mean width of the speed band: coverage is cheap if wide
     mean_gap_band_m: float
+    interval_score_speed_ms: float  # mean interval score of the band (metrics.interval_score)
+    interval_score_gap_m: float
     n_speed_samples: int  # recorded (scored) samples
     n_gap_samples: int
     collisions: int
@@ -49,6 +51,8 @@ class PairResult:
             "rmse_gap_m": self.rmse_gap_m,
             "mean_speed_band_ms": self.mean_speed_band_ms,
             "mean_gap_band_m": self.mean_gap_band_m,
+            "interval_score_speed_ms": self.interval_score_speed_ms,
+            "interval_score_gap_m": self.interval_score_gap_m,
             "n_speed_samples": self.n_speed_samples,
             "n_gap_samples": self.n_gap_samples,
             "segments_s": [
@@ -130,7 +134,7 @@ def evaluate_pair(
     model: Model, pair: int, segments: list[PairSegment], runs: int, seed: int = 0
 ) -> PairResult:
     results, rec_v, rec_g, med_v, med_g, in_v, in_g = [], [], [], [], [], [], []
-    widths_v, widths_g, collisions = [], [], 0
+    widths_v, widths_g, is_v, is_g, collisions = [], [], [], [], 0
     for seg in segments:
         v, g, c = simulate_follower(model, seg.v_leader, seg.v_follower[0], seg.gap[0], runs, seed)
         bv, bg = metrics.band(v), metrics.band(g)
@@ -143,6 +147,8 @@ def evaluate_pair(
         med_g.append(bg.median[mg])
         in_v.append(metrics.inside(seg.v_follower, bv)[mv])
         in_g.append(metrics.inside(seg.gap, bg)[mg])
+        is_v.append(metrics.interval_score(seg.v_follower, bv)[mv])
+        is_g.append(metrics.interval_score(seg.gap, bg)[mg])
         widths_v.append(bv.width[mv])
         widths_g.append(bg.width[mg])
     cat = np.concatenate
@@ -155,6 +161,8 @@ def evaluate_pair(
         rmse_gap_m=metrics.rmse(cat(med_g), cat(rec_g)),
         mean_speed_band_ms=float(cat(widths_v).mean()),
         mean_gap_band_m=float(cat(widths_g).mean()),
+        interval_score_speed_ms=float(cat(is_v).mean()),
+        interval_score_gap_m=float(cat(is_g).mean()),
         n_speed_samples=int(cat(in_v).size),
         n_gap_samples=int(cat(in_g).size),
         collisions=collisions,
