@@ -88,6 +88,12 @@ def _budget_options(p) -> None:
     p.add_argument("--popsize", type=_positive, default=cal.Settings.popsize)
 
 
+def _budget(args) -> dict:
+    """The calibration settings the calibrate and crossval parsers share."""
+    keys = ("runs", "seed", "maxiter", "popsize", "objective")
+    return {k: getattr(args, k) for k in keys}
+
+
 def _out_dir(path: str, finished: str) -> Path:
     """Create DIR and remove an earlier result, so a failed run leaves nothing finished."""
     out = Path(path)
@@ -137,14 +143,7 @@ def calibrate_command(args) -> int:
 
     start = load_model(args.model, args.params, args.set)
     runs = [read_run(p) for p in args.data]
-    settings = cal.Settings(
-        fit=args.fit,
-        runs=args.runs,
-        seed=args.seed,
-        maxiter=args.maxiter,
-        popsize=args.popsize,
-        objective=args.objective,
-    )
+    settings = cal.Settings(fit=args.fit, **_budget(args))
     cal.check_fit(start, settings.fit)
     out = _out_dir(args.out, "params.toml")
     result = cal.calibrate(runs, start, settings)
@@ -176,15 +175,7 @@ def crossval_command(args) -> int:
         raise InputError("crossval needs at least two runs")
     out = _out_dir(args.out, "crossval.json")
     result = cross_validate(
-        args.data,
-        models,
-        runs=args.runs,
-        eval_runs=args.eval_runs,
-        seed=args.seed,
-        maxiter=args.maxiter,
-        popsize=args.popsize,
-        objective=args.objective,
-        progress=_fold_done,
+        args.data, models, eval_runs=args.eval_runs, progress=_fold_done, **_budget(args)
     )
     table = markdown(result)
     write_atomic(out / "crossval.md", table)
