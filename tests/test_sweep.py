@@ -1,5 +1,6 @@
 """Sweeps: grid expansion, resume, Dask with 1 and 2 workers, the CLI."""
 
+import importlib.util
 import os
 
 import pandas as pd
@@ -116,3 +117,23 @@ def test_cli_sweep_and_its_bad_input(tmp_path, capsys):
     assert sorted(table["traffic.density_veh_km"]) == [20, 25]
     assert main(["sweep", "ring", "--vary", "x=1:2", "--out", str(tmp_path / "bad")]) == 2
     assert main(["sweep", "ring", "--vary", "road.nope=1", "--out", str(tmp_path / "b2")]) == 2
+
+
+@pytest.mark.skipif(
+    importlib.util.find_spec("sumo_iidm.sumo.backend") is None, reason="no SUMO backend"
+)
+def test_a_sweep_on_the_sumo_backend(tmp_path):
+    sweep = Sweep(
+        "ring",
+        vary=["traffic.density_veh_km=20,40"],
+        overrides=["road.length_m=1000", "run.duration_s=30", "output.record_every_s=5"],
+        model="sumo-krauss",
+        backend="sumo",
+    )
+    res = run_sweep(sweep, tmp_path, workers=2, progress=False)
+    assert res.ran == 2 and res.failed == 0, res.table.get("reason")
+    summaries = [tmp_path / "runs" / r / "summary.json" for r in res.table["run_id"]]
+    assert all('"backend": "sumo"' in p.read_text() for p in summaries)
+    # denser ring, slower traffic: the rows carry each run's own stats
+    by_density = res.table.set_index("traffic.density_veh_km")["mean_speed_kmh"]
+    assert by_density[40] < by_density[20]

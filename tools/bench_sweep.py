@@ -36,14 +36,20 @@ def main() -> None:
     for rep in range(args.repeat):
         for workers in (int(w) for w in args.workers.split(",")):
             tmp = Path(tempfile.mkdtemp(prefix="bench_sweep_"))
+            load0 = os.getloadavg()[0]
             t0 = time.perf_counter()
             res = run_sweep(sweep, tmp, workers=workers, progress=False)
             wall = time.perf_counter() - t0
             shutil.rmtree(tmp)
             assert res.ran == n and res.failed == 0, "the sweep did not complete"
+            # busy = sum of the runs' own wall times / compute wall: about `workers` when Dask
+            # keeps every worker busy; a wall speed-up below it then means the CPUs were
+            # shared with other load (see the load average), not that the sweep serialises
+            busy = res.table["wall_s"].sum() / res.compute_s
             print(
                 f"  repeat {rep + 1}, {workers} worker(s): wall {wall:6.1f} s, "
-                f"compute {res.compute_s:6.1f} s (after cluster start and warm-up)"
+                f"compute {res.compute_s:6.1f} s (after cluster start and warm-up), "
+                f"busy workers {busy:.2f}, load average {load0:.1f} -> {os.getloadavg()[0]:.1f}"
             )
             b = best.setdefault(workers, [wall, res.compute_s])
             best[workers] = [min(b[0], wall), min(b[1], res.compute_s)]
