@@ -154,3 +154,38 @@ def test_sumo_idm_leaves_the_open_road_at_its_end(tmp_path):
     # Each vehicle SUMO removed was last seen on the road, within one step of its end.
     assert np.all(last[gone] <= length)
     assert np.all(last[gone] + last_v[gone] * 0.1 + 0.5 * P.a_max * 0.01 > length)
+
+
+def test_skipping_the_junction_blocking_check_changes_no_trajectory(tmp_path):
+    # run.sumocfg sets SUMO's --no-internal-links, which skips a per-vehicle scan of the
+    # lanes ahead of every junction. On our foe-free nets it must not change any motion:
+    # Krauss with dawdling, crossing both junctions of a road with a rubbernecking edge,
+    # some vehicles starting at rest, with and without the option.
+    length, n = 4000.0, 60
+    x = 3000.0 - np.arange(n) * 40.0
+    v = np.where(np.arange(n) % 7 == 0, 0.0, 10.0)
+    road = nets.straight(length, bottleneck=3300.0, cache=tmp_path / "nets")
+    runs = []
+    for flag in ("true", "false"):
+        f = Fleet(
+            model=module("2d-iidm"),
+            P=P.kernel(),
+            L_veh=P.L_veh,
+            dt=0.1,
+            seed=3,
+            ids=np.arange(n),
+            x=x,
+            v=v,
+            road_end=length,
+        )
+        opt = SumoOptions(seed=7, krauss_sigma=0.5, extra_args=("--no-internal-links", flag))
+        xs = []
+        with Controller(f, road, tmp_path / flag, "sumo-krauss", P, 200.0, (), opt) as ctl:
+            for _ in range(1500):
+                ctl.step()
+                xs.append(ctl.read(np.arange(n))[0])
+        runs.append(np.array(xs))
+    crossed = np.nanmax(runs[0][-1]) > 3300.0 + 300.0
+    assert crossed  # the platoon did drive over both junctions
+    assert np.array_equal(runs[0], runs[1], equal_nan=True)
+    assert '<no-internal-links value="true"' in (tmp_path / "true" / "run.sumocfg").read_text()

@@ -203,6 +203,12 @@ def config_xml(files: RunFiles, dt: float, seed: int, end: float) -> str:
     # The scenario's initial states may be tighter than SUMO's insertion rules allow.
     ET.SubElement(proc, "insertion-checks", value="none")
     ET.SubElement(proc, "max-depart-delay", value="0")
+    # SUMO's own --no-internal-links (not netconvert's): otherwise every vehicle runs the
+    # junction-blocking check, which walks all vehicles on the lanes ahead of the next
+    # junction, wherever it is: N_upstream x N_downstream work per step on the 700 km road
+    # (100 ms -> 35 ms per step at 16k vehicles). Our nets have no internal lanes and no
+    # conflicting links, so the check never changes a trajectory.
+    ET.SubElement(proc, "no-internal-links", value="true")
     rnd = ET.SubElement(root, "random_number")
     ET.SubElement(rnd, "seed", value=str(int(seed)))
     report = ET.SubElement(root, "report")
