@@ -8,7 +8,15 @@ import pytest
 
 from sumo_iidm.cli import main
 from sumo_iidm.errors import InputError
-from sumo_iidm.sweep import Sweep, definition, expand, parse_vary, read_table, run_sweep
+from sumo_iidm.sweep import (
+    Sweep,
+    definition,
+    expand,
+    local_cluster,
+    parse_vary,
+    read_table,
+    run_sweep,
+)
 
 # A ring small and short enough that a run takes a fraction of a second.
 SMALL = ["road.length_m=1000", "run.duration_s=60", "output.record_every_s=5"]
@@ -69,13 +77,22 @@ def _stats(table):
     return table[cols].sort_values("run_id").reset_index(drop=True)
 
 
-def test_resume_runs_only_missing_rows(tmp_path):
+@pytest.fixture(scope="module")
+def client():
+    # one worker process shared by the tests that are not about the cluster itself
+    from distributed import Client
+
+    with local_cluster(1) as cluster, Client(cluster) as c:
+        yield c
+
+
+def test_resume_runs_only_missing_rows(tmp_path, client):
     out = tmp_path / "sw"
-    first = run_sweep(small_sweep(), out, workers=1, progress=False)
+    first = run_sweep(small_sweep(), out, client=client, progress=False)
     assert first.ran == 8 and first.failed == 0 and len(first.table) == 8
     assert first.table["complete"].all()
 
-    again = run_sweep(small_sweep(), out, workers=1, progress=False)
+    again = run_sweep(small_sweep(), out, client=client, progress=False)
     assert again.ran == 0 and again.skipped == 8
     pd.testing.assert_frame_equal(_stats(again.table), _stats(first.table))
 
@@ -84,13 +101,13 @@ def test_resume_runs_only_missing_rows(tmp_path):
     kept.to_parquet(out / "sweep.parquet", index=False)
     untouched = out / "runs" / kept.iloc[0]["run_id"] / "summary.json"
     mtime = os.stat(untouched).st_mtime_ns
-    rest = run_sweep(small_sweep(), out, workers=1, progress=False)
+    rest = run_sweep(small_sweep(), out, client=client, progress=False)
     assert rest.ran == 2 and len(rest.table) == 8
     assert os.stat(untouched).st_mtime_ns == mtime
     pd.testing.assert_frame_equal(_stats(rest.table), _stats(first.table))
 
     # a larger grid on the same DIR adds only the new points
-    more = run_sweep(small_sweep(seeds=3), out, workers=1, progress=False)
+    more = run_sweep(small_sweep(seeds=3), out, client=client, progress=False)
     assert more.ran == 4 and len(more.table) == 12
 
 
@@ -101,8 +118,9 @@ def test_two_workers_give_the_same_rows_as_one(tmp_path):
     assert set(one.table["label"]) == set(two.table["label"])
 
 
-def test_a_dir_of_another_sweep_is_refused(tmp_path):
-    run_sweep(small_sweep(seeds=1, vary=["traffic.density_veh_km=20"]), tmp_path, workers=1)
+def test_a_dir_of_another_sweep_is_refused(tmp_path, client):
+    one = small_sweep(seeds=1, vary=["traffic.density_veh_km=20"])
+    run_sweep(one, tmp_path, client=client, progress=False)
     other = small_sweep(seeds=1, vary=["traffic.density_veh_km=20"], model="2d-idm")
     with pytest.raises(InputError, match="another definition"):
         run_sweep(other, tmp_path, workers=1)

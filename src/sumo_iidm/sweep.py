@@ -328,7 +328,7 @@ def local_cluster(workers: int):
         n_workers=workers,
         threads_per_worker=1,
         processes=True,
-        dashboard_address=None,
+        dashboard_address=":0",  # any free port: sweeps may run side by side
         silence_logs=40,
     )
 

@@ -7,6 +7,7 @@ same DIR only runs what is missing), the figures are `DIR/*.png`, the claims tab
 """
 
 import importlib.util
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -65,30 +66,53 @@ def build_jobs(plan: Plan) -> dict[str, tuple[Job, list]]:
     return jobs
 
 
+class _LazyClient:
+    """A Dask client started on first use: a rerun with nothing left to run starts no
+    cluster. Thread-safe, because the sweeps call it from a thread pool."""
+
+    def __init__(self, workers: int):
+        self.workers = workers
+        self._lock = threading.Lock()
+        self._cluster = self._client = None
+
+    def __getattr__(self, name):
+        with self._lock:
+            if self._client is None:
+                from distributed import Client
+
+                self._cluster = local_cluster(self.workers)
+                self._client = Client(self._cluster)
+        return getattr(self._client, name)
+
+    def shutdown(self):
+        if self._client is not None:
+            self._client.close()
+            self._cluster.close()
+
+
 def run_jobs(jobs: dict, out: Path, workers: int) -> dict[str, pd.DataFrame]:
     """Every job as a sweep on one shared cluster; sweeps are submitted concurrently so
     that single-seed jobs do not leave a worker idle."""
-    from distributed import Client
-
     tables = {}
-    with local_cluster(workers) as cluster, Client(cluster) as client:
+    client = _LazyClient(workers)
 
-        def one(item):
-            key, (job, vary) = item
-            sweep = Sweep(
-                job.scenario, vary, job.seeds, None, job.overrides, job.model, job.backend
+    def one(item):
+        key, (job, vary) = item
+        sweep = Sweep(job.scenario, vary, job.seeds, None, job.overrides, job.model, job.backend)
+        try:
+            res = run_sweep(
+                sweep, out / "jobs" / key.replace("@", "_"), client=client, progress=False
             )
-            try:
-                res = run_sweep(
-                    sweep, out / "jobs" / key.replace("@", "_"), client=client, progress=False
-                )
-                return key, res.table
-            except InputError as exc:  # e.g. a SUMO model this build cannot run
-                return key, pd.DataFrame([{"complete": False, "reason": str(exc)}])
+            return key, res.table
+        except InputError as exc:  # e.g. a SUMO model this build cannot run
+            return key, pd.DataFrame([{"complete": False, "reason": str(exc)}])
 
+    try:
         with ThreadPoolExecutor(max_workers=8) as pool:
             for key, table in pool.map(one, jobs.items()):
                 tables[key] = table
+    finally:
+        client.shutdown()
     return tables
 
 
@@ -203,7 +227,7 @@ def fd_claims(g1, crit1, t1, g3, crit3, t3) -> list[dict]:
                 "2D-IIDM: from homogeneous, K_1 < K < K_2 is synchronized flow",
                 f"P(S) = {s}/{len(mid)}",
                 p,
-                p >= 0.5,
+                p is not None and p >= 0.5,
             )
         )
         low = t3[dens < k1.value]
