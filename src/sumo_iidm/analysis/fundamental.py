@@ -156,6 +156,7 @@ def plot(
     out_png: Path,
     title: str,
     critical: list[Critical] = (),
+    L_veh: float = 5.0,
 ) -> None:
     """2 x 2: flow- and speed-density, from (a) global averages and (b) 1-minute loop data."""
     import matplotlib
@@ -163,7 +164,7 @@ def plot(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7.5), constrained_layout=True, sharex=True)
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7.5), constrained_layout=True)
     rows = (
         ("(a) global ring averages", global_pts, 18),
         ("(b) loop detectors, 1 min", detector_pts, 3),
@@ -178,12 +179,12 @@ def plot(
         axes[r, 1].set_ylabel("speed v (km/h)")
         for ax in axes[r]:
             ax.set_title(name, fontsize=10)
-            for c in critical:
+            for i, c in enumerate(critical):
                 if c.value is not None:
                     ax.axvline(c.value, color="0.3", ls="--", lw=0.8)
                     ax.annotate(
                         c.name,
-                        (c.value, 1.0),
+                        (c.value, 1.0 - 0.06 * i),  # stacked: K_1 and K_2 may be close
                         xycoords=("data", "axes fraction"),
                         xytext=(2, -12),
                         textcoords="offset points",
@@ -193,7 +194,14 @@ def plot(
         handles = axes[r, 0].get_legend_handles_labels()
         if handles[0]:
             axes[r, 0].legend(markerscale=2 if size > 5 else 4, fontsize=8)
+    # (a) spans the sweep's densities; (b) up to the jam density 1000 / (L_veh + d0), which
+    # minutes with a standing queue over the loop reach through the occupancy estimate
+    k_max = float(global_pts["nominal_density"].max()) if len(global_pts) else 60.0
+    for ax in axes[0]:
+        ax.set_xlim(0.0, 1.05 * k_max)
     for ax in axes[1]:
+        ax.set_xlim(0.0, 1000.0 / (L_veh + 2.0))
+    for ax in axes.flat:
         ax.set_xlabel("density k (veh/km)")
     fig.suptitle(title)
     fig.savefig(out_png, dpi=120)

@@ -355,8 +355,10 @@ def _sumo_line(plan: Plan) -> str:
     )
 
 
-def _fmt_holds(h) -> str:
-    return {True: "yes", False: "**no**"}.get(h, "not run")
+def _fmt_holds(h, measured: str = "") -> str:
+    if h is None:
+        return "not run" if measured.startswith("not run") else "undecided"
+    return "yes" if h else "**no**"
 
 
 def render(plan: Plan, claims: pd.DataFrame, crit, wall_s: float) -> str:
@@ -403,7 +405,7 @@ def render(plan: Plan, claims: pd.DataFrame, crit, wall_s: float) -> str:
         p = "" if r["p"] is None or pd.isna(r["p"]) else f"{r['p']:.2f}"
         lines.append(
             f"| {r['figure']} | {r['claim']} | {r['model'] or ''} | {r['backend']} | "
-            f"{r['measured']} | {p} | {_fmt_holds(r['holds'])} |"
+            f"{r['measured']} | {p} | {_fmt_holds(r['holds'], str(r['measured']))} |"
         )
     lines += ["", "## Figures", ""]
     for name, caption in (
