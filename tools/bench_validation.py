@@ -59,6 +59,9 @@ def main() -> int:
     print("\ncross-validation (calibrate on one run, evaluate on the other three):\n")
     print(markdown(result))
     for m, s in result["summary"].items():
+        if not load_model(m).stochastic:
+            print(f"{m}: deterministic, its band has zero width: compare it by RMSE, not coverage")
+            continue
         verdict = "meets" if s["held_out_speed_coverage"] >= GOAL else "falls short of"
         print(
             f"{m}: held-out speed coverage {s['held_out_speed_coverage']:.1%} {verdict} {GOAL:.0%}"
