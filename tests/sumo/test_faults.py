@@ -29,6 +29,20 @@ def ring_fleet(x, v):
     )
 
 
+def road_fleet(x, v, road_end):
+    return Fleet(
+        model=module("2d-iidm"),
+        P=P.kernel(),
+        L_veh=P.L_veh,
+        dt=0.1,
+        seed=3,
+        ids=np.arange(len(x)),
+        x=x,
+        v=v,
+        road_end=road_end,
+    )
+
+
 def homogeneous(n=100, v=20.0):
     return ring_fleet(RING - (np.arange(n) + 0.5) * RING / n, np.full(n, v))
 
@@ -129,17 +143,7 @@ def test_sumo_idm_leaves_the_open_road_at_its_end(tmp_path):
     length = 2000.0
     n = 20
     x = length - 50.0 - np.arange(n) * 60.0
-    f = Fleet(
-        model=module("2d-iidm"),
-        P=P.kernel(),
-        L_veh=P.L_veh,
-        dt=0.1,
-        seed=3,
-        ids=np.arange(n),
-        x=x,
-        v=np.full(n, 30.0),
-        road_end=length,
-    )
+    f = road_fleet(x, np.full(n, 30.0), length)
     road = nets.straight(length, cache=tmp_path / "nets")
     last = np.full(n, np.nan)
     last_v = np.full(n, np.nan)
@@ -167,17 +171,7 @@ def test_skipping_the_junction_blocking_check_changes_no_trajectory(tmp_path):
     road = nets.straight(length, bottleneck=3300.0, cache=tmp_path / "nets")
     runs = []
     for flag in ("true", "false"):
-        f = Fleet(
-            model=module("2d-iidm"),
-            P=P.kernel(),
-            L_veh=P.L_veh,
-            dt=0.1,
-            seed=3,
-            ids=np.arange(n),
-            x=x,
-            v=v,
-            road_end=length,
-        )
+        f = road_fleet(x, v, length)
         opt = SumoOptions(seed=7, krauss_sigma=0.5, extra_args=("--no-internal-links", flag))
         xs = []
         with Controller(f, road, tmp_path / flag, "sumo-krauss", P, 200.0, (), opt) as ctl:
