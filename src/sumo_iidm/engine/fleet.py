@@ -80,8 +80,9 @@ class Fleet:
         self.rear_at = (
             detector_positions(self.next_rear, self.det_pos, self.ring_length) + self.L_veh
         )
-        # The stepper stops early when fewer than two events per vehicle still fit.
-        capacity = max(_EVENT_CAPACITY, 4 * n + 16)
+        # The stepper stops early when fewer than two events per vehicle still fit; without
+        # detectors there are no events and no buffer is needed.
+        capacity = max(_EVENT_CAPACITY, 4 * n + 16) if self.det_pos.size else 0
         self._ev = [
             np.zeros(capacity, dtype=np.int64),
             np.zeros(capacity, dtype=np.int64),
