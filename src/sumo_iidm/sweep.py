@@ -13,8 +13,9 @@ its own directory `DIR/runs/<run id>/` (the id is made of the varied values and 
 so it is stable across reruns) and becomes one row of `DIR/sweep.parquet`: the varied
 values, the seed, `complete`, `label` (the run's classification) and the summary stats.
 
-Resume. `DIR/sweep.parquet` is rewritten atomically (temporary file + rename) after every
-finished run, so it only ever holds finished rows. A rerun on the same DIR skips every
+Resume. `DIR/sweep.parquet` is rewritten atomically (temporary file + rename) every
+`WRITE_EVERY_S` seconds while runs finish, and once more at the end (also on Ctrl-C or a
+failure), so it only ever holds finished rows; a crash loses at most those seconds' rows. A rerun on the same DIR skips every
 point whose row is complete and runs the rest (points that failed are retried). A DIR that
 holds a sweep of another scenario, backend or set of overrides is refused: mixing them
 would make one table of incomparable rows.
@@ -48,6 +49,7 @@ STAT_COLUMNS = (
     "stopped_fraction",
 )
 _EPS = 1e-9
+WRITE_EVERY_S = 2.0
 
 
 @dataclass
@@ -304,15 +306,22 @@ def _execute(sweep, out_dir, todo, workers, scheduler, progress, rows, client=No
             for p in todo
         ]
         bar = _bar(len(todo), progress)
+        last_write = time.perf_counter()
         for fut in as_completed(futures):
             row = fut.result()
             rows[row["run_id"]] = row
             new_rows.append(row)
-            _write_table(out_dir, list(rows.values()))
+            # The driver shares the CPUs with the workers: rewrite the table at most every
+            # WRITE_EVERY_S (and at the end), so an interruption loses at most that much work.
+            if time.perf_counter() - last_write >= WRITE_EVERY_S:
+                _write_table(out_dir, list(rows.values()))
+                last_write = time.perf_counter()
             bar.update(1)
         bar.close()
         compute_s = time.perf_counter() - t_start
     finally:
+        if new_rows:
+            _write_table(out_dir, list(rows.values()))
         if own:
             client.close()
         if cluster is not None:
