@@ -137,3 +137,16 @@ def test_unrepresentable_ring_length_is_bad_input(capsys, tmp_path):
     assert code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "Traceback" not in err[0]
+
+
+@pytest.mark.parametrize("model", ["sumo-krauss", "2d-iidm"])
+def test_platoon_leader_drives_its_profile_on_sumo(tmp_path, model):
+    sets = ["run.duration_s=120", "platoon.leader=constant:36", f"model.name={model}"]
+    s = run(load("platoon", sets), tmp_path / "p", backend="sumo", plot=False)
+    assert s["complete"]
+    traj = pd.read_parquet(tmp_path / "p" / "trajectories.parquet")
+    lead = traj[traj["id"] == 0].set_index("t")["v"]
+    assert lead.loc[5.0] == pytest.approx(0.8 * 5.0)  # a_max * t while accelerating
+    assert lead.loc[100.0] == pytest.approx(10.0)  # then v_l = 36 km/h, held
+    followers = traj[(traj["id"] > 0) & (traj["t"] >= 100.0)]
+    assert followers["v"].max() < 10.0 * 1.5  # nobody runs away from the platoon

@@ -140,6 +140,7 @@ class Controller:
         self.det_pos = np.asarray(det_pos, dtype=np.float64)
         self.opt = options
         self.native = model in SUMO_MODELS
+        self._prescribed = fleet.leader_speed.shape[0] > 0  # a platoon leader's profile
         self.dt = fleet.dt
         self.api = None
         self.files = None
@@ -231,10 +232,13 @@ class Controller:
         self._bind()
         self._api_call(self._simulation_step)  # inserts everything departing at t = 0
         self._verify_insertion()
+        mode = self.api.vehicle.setSpeedMode
         if not self.native:
-            mode = self.api.vehicle.setSpeedMode
             for vid in self.ids[active]:
                 mode(vid, SPEED_MODE_CONTROLLED)
+        elif self._prescribed:
+            # The platoon leader drives its profile under SUMO's models too (Section 3.3).
+            mode(self.ids[0], SPEED_MODE_CONTROLLED)
 
     def close(self) -> None:
         """End SUMO; this flushes and closes its detector XML. Safe to call twice."""
@@ -280,6 +284,10 @@ class Controller:
         """Advance one step; return the fleet's detector crossings (None for SUMO's models)."""
         events = None
         if self.native:
+            if self._prescribed and self.present[0]:
+                self._api_call(
+                    self._set_speed, self.ids[0], float(self.fleet.leader_speed[self.steps + 1])
+                )
             self._api_call(self._simulation_step)
             self.steps += 1
             for vid in self._arrived():
