@@ -12,7 +12,12 @@ from .scenario import load
 def add_scenario_arguments(p) -> None:
     """The arguments every command that runs a scenario shares."""
     p.add_argument("scenario", help="a scenario TOML file, or a bundled name (ring, open-road…)")
-    p.add_argument("--backend", default="reference", choices=run_mod.BACKENDS)
+    p.add_argument(
+        "--backend",
+        default="sumo",
+        choices=run_mod.BACKENDS,
+        help="sumo (default): SUMO owns road, vehicles and detectors; reference: SUMO-free",
+    )
     p.add_argument("--model", help="model name, e.g. 2d-iidm, 2d-idm, idm, iidm, sumo-krauss")
     p.add_argument("--seed", type=int, help="the run's seed (run.seed)")
     p.add_argument(

@@ -23,16 +23,9 @@ import pandas as pd
 from .errors import InputError
 from .models import MODELS, SUMO_MODELS
 from .record.detector_table import read_e1
+from .record.stats import STAT_COLUMNS
 from .run import run
 from .scenario import Scenario, load
-
-STAT_COLUMNS = (
-    "mean_speed_kmh",
-    "min_speed_kmh",
-    "flow_veh_h",
-    "density_veh_km",
-    "stopped_fraction",
-)
 
 
 def parse_models(text: str) -> list[str]:

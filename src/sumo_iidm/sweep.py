@@ -39,15 +39,9 @@ from pathlib import Path
 import pandas as pd
 
 from .errors import InputError, RunError
+from .record.stats import STAT_COLUMNS
 from .scenario.config import load, parse_assignment
 
-STAT_COLUMNS = (
-    "mean_speed_kmh",
-    "min_speed_kmh",
-    "flow_veh_h",
-    "density_veh_km",
-    "stopped_fraction",
-)
 _EPS = 1e-9
 WRITE_EVERY_S = 2.0
 

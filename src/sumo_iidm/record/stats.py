@@ -4,6 +4,15 @@ import numpy as np
 
 STOPPED_MS = 0.1  # a vehicle below 0.1 m/s counts as stopped
 
+# The statistics of `RegionStats.result` that tables of runs (sweeps, comparisons) carry.
+STAT_COLUMNS = (
+    "mean_speed_kmh",
+    "min_speed_kmh",
+    "flow_veh_h",
+    "density_veh_km",
+    "stopped_fraction",
+)
+
 
 class RegionStats:
     def __init__(self, t_from: float, window_s: float, region_km: float):
