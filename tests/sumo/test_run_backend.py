@@ -150,3 +150,12 @@ def test_platoon_leader_drives_its_profile_on_sumo(tmp_path, model):
     assert lead.loc[100.0] == pytest.approx(10.0)  # then v_l = 36 km/h, held
     followers = traj[(traj["id"] > 0) & (traj["t"] >= 100.0)]
     assert followers["v"].max() < 10.0 * 1.5  # nobody runs away from the platoon
+
+
+def test_vehicles_whose_speed_never_changes_are_still_driven_by_the_controller(tmp_path):
+    # At 25 veh/km from v_max, vehicles with d_desired <= d keep exactly v_max in the first
+    # step (equation (4) gives a = 0 there). They must still be under the controller's
+    # command, not SUMO's own model, from the very first step.
+    sets = ["run.duration_s=30", "traffic.density_veh_km=25", "sumo.check_every=1"]
+    s = run(load("ring", sets), tmp_path / "r", backend="sumo", plot=False)
+    assert s["complete"] and s["sumo"]["checks"] == 300

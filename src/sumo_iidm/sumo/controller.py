@@ -150,7 +150,10 @@ class Controller:
         self.x0 = np.array(fleet.x, dtype=np.float64)  # departure positions, unwrapped
         self.present = np.ones(len(self.ids), dtype=bool)  # still in SUMO
         self._head = fleet.head
-        self._sent = np.array(fleet.v, dtype=np.float64)  # last speed commanded per vehicle
+        # The last speed commanded per vehicle. NaN at first: until a vehicle has been sent a
+        # speed SUMO drives it with its own model, so the first step sends every speed, even
+        # one that did not change (a free vehicle already at v_max).
+        self._sent = np.full(len(self.ids), np.nan)
         if road.is_ring != (fleet.ring_length > 0) or (
             road.is_ring and abs(road.ring_length - fleet.ring_length) > 1e-9
         ):
