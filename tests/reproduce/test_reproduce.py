@@ -71,3 +71,12 @@ def test_rerun_reuses_the_finished_jobs(tiny):
     report.reproduce(out, Plan.tiny())
     after = {p: p.stat().st_mtime_ns for p in out.glob("jobs/*/runs/*/summary.json")}
     assert before == after and before
+
+
+def test_validation_section_says_when_the_data_is_absent(tmp_path):
+    from sumo_iidm.reproduce.validation import section
+
+    lines = section(tmp_path, tmp_path / "no-such-dir", {"eval_runs": 5}, workers=1)
+    assert lines[0].startswith("## Validation")
+    assert any(line.startswith("Not run: no OpenACC") for line in lines)
+    assert not (tmp_path / "validation").exists()  # nothing that looks like a result

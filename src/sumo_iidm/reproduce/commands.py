@@ -27,6 +27,15 @@ def register(sub) -> None:
     p.add_argument("--quick", action="store_true", help="a reduced plan that runs in minutes")
     p.add_argument("--workers", type=int, default=2, help="local worker processes")
     p.add_argument("--no-sumo", action="store_true", help="skip the SUMO comparison rows")
+    p.add_argument(
+        "--no-validation", action="store_true", help="skip the Section 4 validation on OpenACC data"
+    )
+    p.add_argument(
+        "--openacc",
+        type=Path,
+        metavar="DIR",
+        help="OpenACC CSVs (default: $SUMO_IIDM_OPENACC or ../shared/data/openacc)",
+    )
     p.add_argument("--out", required=True, type=Path, help="output directory")
     p.set_defaults(handler=_reproduce)
 
@@ -60,6 +69,10 @@ def _reproduce(args) -> int:
     plan.workers = args.workers
     if args.no_sumo:
         plan.sumo = False
+    if args.no_validation:
+        plan.validation = None
+    if args.openacc:
+        plan.openacc_dir = str(args.openacc)
     path = reproduce(args.out, plan)
     print(f"report -> {path}")
     return 0

@@ -34,11 +34,14 @@ class Plan:
     platoon_speeds: tuple = (50, 40, 30, 15, 7)
     sumo_seeds: int = 3
     sumo_duration_s: float = 1200.0
+    # Section 4 on OpenACC data: cross-validation budget (None: no validation section)
+    validation: dict | None = None
+    openacc_dir: str | None = None  # default: $SUMO_IIDM_OPENACC or ../shared/data/openacc
     name: str = "full"
 
     @classmethod
     def full(cls) -> "Plan":
-        return cls()
+        return cls(validation={"eval_runs": 200})
 
     @classmethod
     def quick(cls) -> "Plan":
@@ -54,6 +57,7 @@ class Plan:
             platoon_duration_s=600.0,
             sumo_seeds=2,
             sumo_duration_s=600.0,
+            validation={"runs": 8, "eval_runs": 50, "maxiter": 2, "popsize": 3},
             name="quick",
         )
 

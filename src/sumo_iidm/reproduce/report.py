@@ -285,7 +285,12 @@ def reproduce(out: Path, plan: Plan | None = None) -> Path:
     claims_table.to_csv(out / "claims.csv", index=False)
 
     _figures(out, tables, job_dir, plan)
-    text = render(plan, claims_table, crit1 + crit3, time.perf_counter() - t0)
+    extra = []
+    if plan.validation is not None:
+        from .validation import section
+
+        extra = section(out, plan.openacc_dir, plan.validation, plan.workers)
+    text = render(plan, claims_table, crit1 + crit3, time.perf_counter() - t0, extra)
     (out / "report.md").write_text(text)
     return out / "report.md"
 
@@ -361,7 +366,7 @@ def _fmt_holds(h, measured: str = "") -> str:
     return "yes" if h else "**no**"
 
 
-def render(plan: Plan, claims: pd.DataFrame, crit, wall_s: float) -> str:
+def render(plan: Plan, claims: pd.DataFrame, crit, wall_s: float, extra=()) -> str:
     lines = [
         "# Reproduction of Tian et al., improved 2D-IDM (Figs 1-7)",
         "",
@@ -407,7 +412,7 @@ def render(plan: Plan, claims: pd.DataFrame, crit, wall_s: float) -> str:
             f"| {r['figure']} | {r['claim']} | {r['model'] or ''} | {r['backend']} | "
             f"{r['measured']} | {p} | {_fmt_holds(r['holds'], str(r['measured']))} |"
         )
-    lines += ["", "## Figures", ""]
+    lines += ["", *extra, "## Figures", ""]
     for name, caption in (
         ("fig1", "Fig. 1: 2D-IDM flow- and speed-density, (a) ring averages, (b) loops"),
         ("fig2", "Fig. 2: 2D-IDM space-time speed, 19 and 22 veh/km"),
