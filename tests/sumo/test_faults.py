@@ -15,7 +15,8 @@ P = parameters("2d-iidm")
 RING = 5000.0
 
 
-def ring_fleet(x, v):
+def fleet(x, v, **road):
+    """A 2D-IIDM fleet; `road` is ring_length=... or road_end=..."""
     return Fleet(
         model=module("2d-iidm"),
         P=P.kernel(),
@@ -25,22 +26,16 @@ def ring_fleet(x, v):
         ids=np.arange(len(x)),
         x=x,
         v=v,
-        ring_length=RING,
+        **road,
     )
+
+
+def ring_fleet(x, v):
+    return fleet(x, v, ring_length=RING)
 
 
 def road_fleet(x, v, road_end):
-    return Fleet(
-        model=module("2d-iidm"),
-        P=P.kernel(),
-        L_veh=P.L_veh,
-        dt=0.1,
-        seed=3,
-        ids=np.arange(len(x)),
-        x=x,
-        v=v,
-        road_end=road_end,
-    )
+    return fleet(x, v, road_end=road_end)
 
 
 def homogeneous(n=100, v=20.0):
