@@ -8,7 +8,9 @@ is one line and exit code 1. Neither prints a traceback.
 
 import argparse
 import importlib
+import signal
 import sys
+import threading
 
 from .errors import InputError, RunError
 
@@ -40,8 +42,16 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _terminate(signum, frame):
+    # SIGTERM (e.g. a batch system's time limit) ends a run like Ctrl-C: outputs are closed
+    # and the summary says incomplete.
+    raise KeyboardInterrupt
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _terminate)
     try:
         return int(args.handler(args) or 0)
     except InputError as exc:

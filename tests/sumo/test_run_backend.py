@@ -1,6 +1,10 @@
 """`run --backend sumo` end to end: same outputs as the reference, SUMO's own loops, faults."""
 
 import json
+import os
+import shutil
+import subprocess
+import sys
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -159,3 +163,36 @@ def test_vehicles_whose_speed_never_changes_are_still_driven_by_the_controller(t
     sets = ["run.duration_s=30", "traffic.density_veh_km=25", "sumo.check_every=1"]
     s = run(load("ring", sets), tmp_path / "r", backend="sumo", plot=False)
     assert s["complete"] and s["sumo"]["checks"] == 300
+
+
+@pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="needs xvfb-run for sumo-gui")
+def test_gui_run_matches_the_headless_run(tmp_path):
+    # --gui drives sumo-gui through traci on a virtual screen; the trajectories are SUMO's
+    # either way, so they equal the headless run's to rounding.
+    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
+    sets = ["--set", "run.duration_s=20"]
+    proc = subprocess.run(
+        [
+            "xvfb-run",
+            "-a",
+            sys.executable,
+            "-m",
+            "sumo_iidm",
+            "run",
+            "ring",
+            "--gui",
+            *sets,
+            "--out",
+            str(tmp_path / "gui"),
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    run(load("ring", ["run.duration_s=20"]), tmp_path / "ref", plot=False)
+    a = pd.read_parquet(tmp_path / "gui" / "trajectories.parquet")
+    b = pd.read_parquet(tmp_path / "ref" / "trajectories.parquet")
+    assert len(a) == len(b) and np.max(np.abs(a["x"] - b["x"])) <= 1e-6

@@ -225,7 +225,9 @@ class Controller:
             *self.opt.extra_args,
         ]
         if self.opt.gui:
-            args += ["--start", "true"]
+            # Start at once, and close the window when the run ends: the run's outputs are
+            # finalised only once SUMO has exited (traci.close waits for it).
+            args += ["--start", "true", "--quit-on-end", "true"]
         preflight(self.files)
         try:
             self.api.start(args)
