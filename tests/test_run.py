@@ -175,3 +175,20 @@ def test_collisions_fail_the_run(tmp_path, monkeypatch):
     s = json.loads((tmp_path / "c" / "summary.json").read_text())
     assert s["complete"] is False and s["collisions"] > 0
     assert not (tmp_path / "c" / "spacetime.png").exists()
+
+
+def test_a_failed_rerun_leaves_no_finished_looking_results_of_the_previous_run(
+    tmp_path, monkeypatch
+):
+    run(load("ring", ["run.duration_s=30"]), tmp_path / "r")
+    assert (tmp_path / "r" / "spacetime.png").exists()
+    from sumo_iidm.engine import reference
+
+    def broken(self, n):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(reference.ReferenceBackend, "advance", broken)
+    with pytest.raises(KeyboardInterrupt):
+        run(load("ring", ["run.duration_s=30"]), tmp_path / "r")
+    assert not (tmp_path / "r" / "spacetime.png").exists()
+    assert json.loads((tmp_path / "r" / "summary.json").read_text())["complete"] is False

@@ -56,6 +56,25 @@ def prepare_output(out: Path) -> None:
         raise InputError(f"cannot write to output directory {out}: {exc.strerror}") from None
 
 
+# What a run writes; a rerun into the same directory first removes the previous run's, so
+# that a failed rerun never sits next to an older run's finished-looking results.
+OUTPUTS = (
+    "summary.json",
+    "scenario.toml",
+    "trajectories.parquet",
+    "detectors.xml",
+    "spacetime.png",
+    "run.sumocfg",
+    "sumo.log",
+    "detectors/e1.xml",
+)
+
+
+def clear_previous(out: Path) -> None:
+    for name in OUTPUTS:
+        (out / name).unlink(missing_ok=True)
+
+
 def write_json(path: Path, data: dict) -> None:
     tmp = path.with_suffix(path.suffix + ".tmp")
     tmp.write_text(json.dumps(data, indent=2, default=_jsonable) + "\n")
@@ -105,6 +124,7 @@ def run(
     if backend not in BACKENDS:
         raise InputError(f"unknown backend {backend!r} (known: {', '.join(BACKENDS)})")
     prepare_output(out)
+    clear_previous(out)
     wall0 = time.perf_counter()
     p = sc.params
     fleet = build_fleet(sc)
