@@ -13,7 +13,6 @@ Outputs in the run directory:
 import json
 import math
 import os
-import sys
 import time
 from pathlib import Path
 
@@ -21,10 +20,11 @@ import numpy as np
 
 from . import __version__
 from .errors import InputError, RunError
+from .progress import bar as progress_bar
 from .record.detectors import LoopDetectors
 from .record.stats import RegionStats
 from .record.trajectories import TrajectoryWriter
-from .road import build_fleet, light_cone_tail, vehicle_count
+from .road import build_fleet, light_cone_tail
 from .scenario import Scenario, to_dict
 from .scenario.toml_out import dumps
 
@@ -185,7 +185,9 @@ def run(
             stats.add(t, v)
 
         record(0.0)
-        bar = _progress(steps, progress if progress is not None else sc.output.progress)
+        # output.progress: on a terminal; run(progress=...) overrides it either way.
+        enabled = progress if progress is not None else (None if sc.output.progress else False)
+        bar = progress_bar(steps, "step", enabled, delay=3.0)
         while done < steps:
             n = min(chunk, steps - done)
             t_step = time.perf_counter()
@@ -260,23 +262,3 @@ def run(
     if not complete:
         raise RunError(summary["reason"])
     return summary
-
-
-class _NoBar:
-    def update(self, n):
-        pass
-
-    def close(self):
-        pass
-
-
-def _progress(total: int, enabled: bool):
-    if not enabled or not sys.stderr.isatty():
-        return _NoBar()
-    from tqdm import tqdm
-
-    # delay: runs that finish within a few seconds never show a bar.
-    return tqdm(total=total, unit="step", file=sys.stderr, delay=3.0, dynamic_ncols=True)
-
-
-__all__ = ["run", "vehicle_count"]

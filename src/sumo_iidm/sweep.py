@@ -31,7 +31,6 @@ import itertools
 import json
 import math
 import os
-import sys
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -39,6 +38,7 @@ from pathlib import Path
 import pandas as pd
 
 from .errors import InputError, RunError
+from .progress import bar as progress_bar
 from .record.stats import STAT_COLUMNS
 from .scenario.config import load, parse_assignment
 
@@ -299,7 +299,7 @@ def _execute(sweep, out_dir, todo, workers, scheduler, progress, rows, client=No
             client.submit(run_point, sweep, p, str(out_dir), key=f"run-{tag}-{p['id']}")
             for p in todo
         ]
-        bar = _bar(len(todo), progress)
+        bar = progress_bar(len(todo), "run", progress)
         last_write = time.perf_counter()
         for fut in as_completed(futures):
             row = fut.result()
@@ -334,22 +334,6 @@ def local_cluster(workers: int):
         dashboard_address=":0",  # any free port: sweeps may run side by side
         silence_logs=40,
     )
-
-
-class _NoBar:
-    def update(self, n):
-        pass
-
-    def close(self):
-        pass
-
-
-def _bar(total: int, enabled: bool | None):
-    if enabled is False or (enabled is None and not sys.stderr.isatty()):
-        return _NoBar()
-    from tqdm import tqdm
-
-    return tqdm(total=total, unit="run", file=sys.stderr, dynamic_ncols=True)
 
 
 def definition(ref: str) -> Sweep:
