@@ -196,3 +196,20 @@ def test_gui_run_matches_the_headless_run(tmp_path):
     a = pd.read_parquet(tmp_path / "gui" / "trajectories.parquet")
     b = pd.read_parquet(tmp_path / "ref" / "trajectories.parquet")
     assert len(a) == len(b) and np.max(np.abs(a["x"] - b["x"])) <= 1e-6
+
+
+@pytest.mark.parametrize("model", ["2d-iidm", "sumo-krauss"])
+def test_sumo_runs_are_reproducible_to_the_byte(tmp_path, model):
+    sets = ["run.duration_s=60", f"model.name={model}"]
+    for name in ("a", "b"):
+        run(load("ring", sets), tmp_path / name, backend="sumo", plot=False)
+    for f in ("trajectories.parquet", "detectors/e1.xml"):
+        a = (tmp_path / "a" / f).read_bytes()
+        b = (tmp_path / "b" / f).read_bytes()
+        if f.endswith(".xml"):  # SUMO stamps its output with the wall-clock date
+            a, b = (x.split(b"-->", 1)[1] for x in (a, b))
+        assert a == b
+    # ...and the seed matters: 2D-IIDM's time gaps, Krauss's dawdling.
+    run(load("ring", [*sets, "run.seed=2"]), tmp_path / "c", backend="sumo", plot=False)
+    other = (tmp_path / "c" / "trajectories.parquet").read_bytes()
+    assert other != (tmp_path / "a" / "trajectories.parquet").read_bytes()
