@@ -144,7 +144,7 @@ class Fleet:
                 break  # every vehicle has left the road
             if remaining > 0 or self.counters[EVENTS] > 0:
                 chunks.append(self._take_events())
-        return _concat(chunks) if chunks else _concat([self._take_events()])
+        return concat_events(chunks)
 
     def _take_events(self) -> Events:
         n = int(self.counters[EVENTS])
@@ -153,7 +153,11 @@ class Fleet:
         return Events(det, self.ids[idx], kind, time, speed)
 
 
-def _concat(chunks: list[Events]) -> Events:
+def concat_events(chunks: list[Events]) -> Events:
+    """The crossings of several stretches of steps, in order; empty arrays for none."""
+    if not chunks:
+        ints = [np.zeros(0, dtype=np.int64) for _ in range(3)]
+        return Events(*ints, np.zeros(0), np.zeros(0))
     return Events(
         *(np.concatenate([getattr(c, f) for c in chunks]) for f in Events.__annotations__)
     )

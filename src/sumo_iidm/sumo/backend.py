@@ -8,7 +8,7 @@ reads. Either way the recorders read positions and speeds from SUMO.
 
 import numpy as np
 
-from ..engine.fleet import Events
+from ..engine.fleet import Events, concat_events
 from ..errors import InputError
 from ..models import SUMO_MODELS
 from ..scenario import Scenario
@@ -59,19 +59,13 @@ class SumoBackend:
             det_pos=sc.output.detectors_m,
             options=options,
         )
-        self._empty = Events(*(np.zeros(0, dtype=t) for t in (np.int64,) * 3 + (float,) * 2))
 
     def start(self) -> None:
         self.ctl.start()
 
     def advance(self, n_steps: int) -> Events:
         chunks = [self.ctl.step() for _ in range(n_steps)]
-        chunks = [c for c in chunks if c is not None and c.det.size]
-        if not chunks:
-            return self._empty
-        return Events(
-            *(np.concatenate([getattr(c, f) for c in chunks]) for f in Events.__annotations__)
-        )
+        return concat_events([c for c in chunks if c is not None and c.det.size])
 
     def snapshot(self, select):
         """ids, x, v, a, T of the vehicles inside the recorded region, read from SUMO."""
