@@ -21,6 +21,7 @@ COMMANDS = (
     "sumo_iidm.validation.commands",
     "sumo_iidm.reproduce.commands",
     "sumo_iidm.reproduce.patterns",
+    "sumo_iidm.reproduce.onramp",
     "sumo_iidm.plugin.command",
 )
 

@@ -24,6 +24,10 @@ Failures. A point whose run fails, raises anything, or whose worker process dies
 row with `complete = false` and the `reason`; the sweep goes on with the other points, and
 a rerun retries it. A corrupt `sweep.parquet` or `sweep.json` is refused in one line.
 
+Plugin points. With backend "plugin" the scenario is a bundled SUMO scenario driven
+through the plugin, and a point's keys and its run are `plugin.points`' (the on-ramp of the
+pattern diagrams); the rest (grid, table, resume, failures, Dask) is the same.
+
 Execution. By default a `distributed.LocalCluster` of worker *processes* (one thread
 each): libsumo allows one simulation per process, and the reference engine's numba loop
 holds the GIL. With `scheduler=ADDRESS` the work goes to a running Dask scheduler; its
@@ -48,6 +52,7 @@ from .scenario.config import load, parse_assignment
 
 _EPS = 1e-9
 WRITE_EVERY_S = 2.0
+PLUGIN = "plugin"  # the backend of plugin points (`plugin.points`)
 
 
 @dataclass
@@ -107,7 +112,7 @@ def expand(sweep: Sweep) -> list[dict]:
         raise InputError("--seeds must be a positive integer")
     first = sweep.first_seed
     if first is None:
-        first = base_scenario(sweep).run.seed
+        first = 1 if sweep.backend == PLUGIN else base_scenario(sweep).run.seed
     points = []
     for combo in itertools.product(*(vals for _, vals in axes)):
         values = dict(zip(keys, combo))
@@ -138,6 +143,16 @@ def scenario_for(sweep: Sweep, point: dict):
     return load(sweep.scenario, sweep.overrides, extra)
 
 
+def check_point(sweep: Sweep, point: dict) -> None:
+    """Refuse a bad key or value here (InputError), before any worker runs."""
+    if sweep.backend == PLUGIN:
+        from .plugin.points import point_of
+
+        point_of(sweep, point)
+    else:
+        scenario_for(sweep, point)
+
+
 def failed_row(point: dict, reason: str, wall_s: float = 0.0) -> dict:
     """The table row of a point that did not complete; a rerun runs it again."""
     row = {**point["values"], "seed": point["seed"], "run_id": point["id"]}
@@ -150,9 +165,14 @@ def run_point(sweep: Sweep, point: dict, out_dir: str) -> dict:
 
     row = {**point["values"], "seed": point["seed"], "run_id": point["id"]}
     t0 = time.perf_counter()
+    run_dir = Path(out_dir) / "runs" / point["id"]
     try:
-        sc = scenario_for(sweep, point)
-        summary = run(sc, Path(out_dir) / "runs" / point["id"], sweep.backend, plot=False)
+        if sweep.backend == PLUGIN:
+            from .plugin.points import run_point as run_plugin_point
+
+            summary = run_plugin_point(sweep, point, run_dir)
+        else:
+            summary = run(scenario_for(sweep, point), run_dir, sweep.backend, plot=False)
     except (InputError, RunError) as exc:
         return failed_row(point, str(exc), time.perf_counter() - t0)
     except Exception as exc:  # noqa: BLE001 - one point's bug must not end the sweep
@@ -276,7 +296,7 @@ def run_sweep(
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
     points = expand(sweep)  # validates the grid before anything is written
-    scenario_for(sweep, points[0])  # and one point, so a bad key fails here, not in a worker
+    check_point(sweep, points[0])  # and one point, so a bad key fails here, not in a worker
     if scheduler is None and (not isinstance(workers, int) or workers < 1):
         raise InputError("--workers must be a positive integer")
     try:
@@ -305,7 +325,7 @@ def run_sweep(
 def _execute(sweep, out_dir, todo, workers, scheduler, progress, rows, client=None):
     from distributed import Client, as_completed
 
-    models = sorted({base_scenario(sweep).model.name})
+    models = [sweep.model] if sweep.backend == PLUGIN else [base_scenario(sweep).model.name]
     cluster = None
     own = client is None  # a client passed in belongs to the caller: leave it open
     if not own:

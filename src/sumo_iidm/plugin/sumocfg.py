@@ -51,6 +51,9 @@ class Request:
     end: float | None = None
     flows: dict = field(default_factory=dict)  # flow id -> veh/h
     redirect: bool = False
+    # False: a scenario with no mapped vType runs as plain SUMO (SUMO's own models, for
+    # comparison on the same files and options); True refuses it as a likely mistake
+    require_model: bool = True
 
 
 @dataclass(frozen=True)
@@ -225,7 +228,7 @@ def resolve(req: Request) -> Resolved:
     for vtype in req.settings:
         if vtype not in assignments:
             raise InputError(f"--set {vtype}.*: vType {vtype!r} is not driven by a model")
-    if not assignments:
+    if not assignments and req.require_model:
         raise InputError(
             f'no vehicle type in {source} maps to a model: add <param key="sumo-iidm.model" '
             'value="2d-iidm"/> to a vType, or pass --vtype TYPE=2d-iidm'

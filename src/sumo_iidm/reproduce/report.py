@@ -16,7 +16,7 @@ from ..analysis import fundamental as fd
 from ..errors import InputError
 from ..io import atomic_path, atomic_write
 from ..sweep import Sweep, expand, local_cluster, read_table, run_sweep
-from . import figures, patterns
+from . import figures, onramp, patterns
 from . import jams as jam_section
 from .claims import Claim, Job, evaluate, idm2d_platoon_claims, paper_claims, sumo_claims
 from .plan import Plan
@@ -292,6 +292,7 @@ def reproduce(out: Path, plan: Plan | None = None) -> Path:
     extra = [
         *jam_section.section(out, tables, job_dir),
         *patterns.section(out, plan.name, plan.workers),
+        *onramp.section(out, plan),
         *extra,
     ]
     text = render(plan, claims_table, crit1 + crit3, time.perf_counter() - t0, extra)

@@ -1,0 +1,172 @@
+"""The on-ramp pattern diagram (reproduce/onramp.py) in SUMO: 2D-IIDM through the plugin and
+SUMO's own models on the bundled on-ramp, each cell labelled by the open-road classifier on
+the main road's field with the merge as the bottleneck (plugin/points.py).
+
+Measured distributions behind the thresholds (600 s runs, seeds 1-10, under load):
+- q_in 400, q_on 100 veh/h (far below every model's merge capacity): 2D-IIDM free 10/10,
+  Krauss free 10/10; IDM, EIDM, BKerner free.
+- q_in 3000, q_on 1100 veh/h (above the 2400-2700 veh/h that SUMO's models discharge past a
+  congested merge): Krauss congested 10/10 (DGP or GP, the downstream front at the merge);
+  IDM, EIDM, BKerner congested. 2D-IIDM: main road free in 10/10, its ramp delivering none
+  of its demand: the plugin's vehicles do not yield to merging ones (README).
+- q_in 1200, q_on 1400 veh/h: 2D-IIDM congested at the merge (LSP) in 10/10, ramp served.
+"""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from sumo_iidm.analysis.mainroad import cross_sections
+from sumo_iidm.errors import InputError
+from sumo_iidm.plugin import points
+from sumo_iidm.record.detector_table import read_e1
+from sumo_iidm.reproduce import onramp
+from sumo_iidm.sweep import PLUGIN, Sweep
+
+CONGESTED = {"LSP", "WSP", "MSP", "GP", "DGP"}  # patterns held at or born at the merge
+SEEDS = 3  # per stochastic model; every measured seed (10 of 10) gave the asserted outcome
+
+
+def _cell(q_on: float, q_in: float, seeds: int = SEEDS, duration: float = 600.0) -> Sweep:
+    vary = [f"flow.ramp={q_on}", f"flow.main={q_in}", f"run.duration_s={duration}"]
+    return Sweep("onramp", vary, seeds=seeds, backend=PLUGIN)
+
+
+def _runs(where: Path, d: onramp.Diagram):
+    """model -> [(row of the sweep table, summary.json)] for every run of the diagram."""
+    out = {}
+    for model in d.models:
+        job = where / d.name / "jobs" / model
+        table = pd.read_parquet(job / "sweep.parquet")
+        out[model] = [
+            (r, json.loads((job / "runs" / r["run_id"] / "summary.json").read_text()))
+            for r in table.to_dict("records")
+        ]
+    return out
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    """2D-IIDM and SUMO's IDM on a 2 x 1 grid: a free cell and a congested one."""
+    where = tmp_path_factory.mktemp("onramp")
+    sweep = Sweep("onramp", ["flow.ramp=200.0,1400.0", "flow.main=1200.0",
+                             "run.duration_s=600.0"], seeds=1, backend=PLUGIN)  # fmt: skip
+    d = onramp.diagram(sweep, "tiny", models=("2d-iidm", "sumo-idm"))
+    res = onramp.build(where, d, workers=2)
+    return where, d, res
+
+
+def test_each_cell_shows_the_label_its_run_gives_its_own_field(tiny):
+    where, d, res = tiny
+    assert res.runs == 4 and res.failed == 0
+    freq = onramp.frequencies(onramp.runs_table(_tables(where, d), where / d.name), d)
+    assert len(freq) == 4
+    road = points.road()
+    for model, runs in _runs(where, d).items():
+        for row, summary in runs:
+            run_dir = where / d.name / "jobs" / model / "runs" / row["run_id"]
+            # the run's label is the classifier's on the field and loops it saved
+            field = points.load_field(run_dir / "field.npz")
+            loops = cross_sections(read_e1(run_dir / "outputs" / "loops.xml"))
+            again = points.classification(field, road, loops)
+            assert summary["classification"]["label"] == again["label"] == row["label"]
+            # ... and its cell's majority (one seed: that label)
+            cell = freq[(freq["model"] == model) & (freq[d.x] == row[d.x])]
+            assert cell["majority"].item() == row["label"]
+            # the fcd was binned into field.npz and removed; the field covers the window
+            assert not (run_dir / "outputs" / "fcd.parquet").exists()
+            assert field.x_edges[0] == 0.0 and field.x_edges[-1] >= road.merge_m + 2000.0
+    labels = {(m, r[d.x]): r["label"] for m, runs in _runs(where, d).items() for r, _ in runs}
+    # q_in 1200: a light ramp merges into free flow, a heavy one congests the merge
+    assert labels[("2d-iidm", 200.0)] == labels[("sumo-idm", 200.0)] == "free"
+    assert labels[("2d-iidm", 1400.0)] in CONGESTED and labels[("sumo-idm", 1400.0)] in CONGESTED
+    assert (where / "tiny.png").stat().st_size > 10_000
+    text = (where / "onramp.md").read_text()
+    assert "2D-IIDM (plugin)" in text and "SUMO IDM" in text
+
+
+def _tables(where: Path, d: onramp.Diagram) -> dict:
+    return {m: pd.read_parquet(where / d.name / "jobs" / m / "sweep.parquet") for m in d.models}
+
+
+def test_a_rerun_runs_nothing_and_keeps_every_run(tiny):
+    where, d, _ = tiny
+    job = where / d.name / "jobs" / "sumo-idm"
+    before = {p: p.stat().st_mtime_ns for p in job.glob("runs/*/summary.json")}
+    res = onramp.build(where, d, workers=1)
+    assert res.runs == 4
+    assert {p: p.stat().st_mtime_ns for p in job.glob("runs/*/summary.json")} == before
+
+
+@pytest.mark.slow  # 9 runs of 600 s: about 40 s on 2 cores
+def test_tiny_inflows_are_free_flow_for_every_model(tmp_path):
+    d = onramp.diagram(_cell(100.0, 400.0), "free")
+    onramp.build(tmp_path, d, workers=2)
+    for model, runs in _runs(tmp_path, d).items():
+        assert len(runs) == (SEEDS if model in onramp.STOCHASTIC else 1)
+        assert [r["label"] for r, _ in runs] == ["free"] * len(runs), model
+        for _, s in runs:  # both flows arrive in full: nothing queues anywhere
+            # (100 veh/h over the counted 300 s is 8 or 9 vehicles: a share of 0.96-1.08)
+            assert s["flows"]["ramp"]["share"] == pytest.approx(1.0, abs=0.15)
+            assert s["flows"]["main"]["share"] == pytest.approx(1.0, abs=0.1)
+
+
+@pytest.mark.slow  # 9 runs of 600 s at 4100 veh/h: about 90 s on 2 cores
+def test_above_the_merge_capacity_sumos_models_congest_and_2d_iidm_blocks_its_ramp(tmp_path):
+    d = onramp.diagram(_cell(1100.0, 3000.0), "over")
+    onramp.build(tmp_path, d, workers=2)
+    for model, runs in _runs(tmp_path, d).items():
+        for row, s in runs:
+            c = s["classification"]
+            if model == "2d-iidm":
+                # The known limitation: the plugin's drivers do not yield, SUMO's gap
+                # acceptance finds no gap in 1500 veh/h per lane at 120 km/h, the ramp's
+                # vehicles stop at the end of the acceleration lane and the main road
+                # carries only its own flow, freely.
+                assert row["label"] == "free"
+                assert s["flows"]["ramp"]["share"] < 0.1
+                assert s["flows"]["main"]["share"] == pytest.approx(1.0, abs=0.05)
+            else:
+                assert row["label"] in CONGESTED, (model, row["seed"])
+                assert c["downstream_front_at_bottleneck"] is True
+
+
+@pytest.mark.slow  # 3 runs of 600 s: about 30 s
+def test_2d_iidm_congests_the_merge_where_its_ramp_can_merge(tmp_path):
+    d = onramp.diagram(_cell(1400.0, 1200.0), "merge", models=("2d-iidm",))
+    onramp.build(tmp_path, d, workers=2)
+    runs = _runs(tmp_path, d)["2d-iidm"]
+    assert len(runs) == SEEDS
+    for row, s in runs:
+        assert row["label"] in CONGESTED and s["classification"]["downstream_front_at_bottleneck"]
+        assert s["flows"]["ramp"]["share"] > 0.9
+
+
+def test_a_diagram_is_a_plugin_sweep_over_ramp_main_and_one_duration():
+    with pytest.raises(InputError, match="plugin sweep varying"):
+        onramp.diagram(Sweep("onramp", ["flow.main=1.0,2.0", "flow.ramp=1.0"], backend=PLUGIN))
+    with pytest.raises(InputError, match="one run.duration_s"):
+        onramp.diagram(Sweep("onramp", ["flow.ramp=1.0", "flow.main=2.0",
+                                        "run.duration_s=60.0,120.0"], backend=PLUGIN))  # fmt: skip
+    with pytest.raises(InputError, match="unknown models"):
+        onramp.diagram("onramp", models=("sumo-wiedemann",))
+    d = onramp.diagram("onramp")
+    assert [onramp.model_sweep(d, m).seeds for m in d.models] == [2, 2, 1, 1, 1]
+    assert np.isclose(points.road().merge_m, 2969.82, atol=0.02)
+
+
+def test_bad_plugin_points_are_refused_before_any_run(tmp_path):
+    from sumo_iidm.sweep import run_sweep
+
+    bad = Sweep("onramp", ["flow.main=-5.0"], backend=PLUGIN, model="sumo-idm")
+    with pytest.raises(InputError, match="flow.main must be a non-negative"):
+        run_sweep(bad, tmp_path / "a")
+    with pytest.raises(InputError, match="varies only"):
+        run_sweep(Sweep("onramp", ["flow.side=5.0"], backend=PLUGIN, model="sumo-idm"),
+                  tmp_path / "b")  # fmt: skip
+    with pytest.raises(InputError, match="needs a model"):
+        run_sweep(Sweep("onramp", ["flow.main=5.0"], backend=PLUGIN), tmp_path / "c")
+    assert not (tmp_path / "a").exists()
