@@ -43,7 +43,7 @@ The floor is the width one stationary state would show at the loops' resolution:
 `ScatterThresholds.min_index`, over at least `min_intervals` intervals. Measured
 (tests/analysis/test_scatter.py, README): 2D-IIDM's synchronized flow scores 2.7-8.2 on
 the Fig. 4b ring over 20 seeds and 3.7-11.5 on the Fig. 3 sweep; the deterministic IDM
-(reference and SUMO) 0; SUMO's Krauss 0.03-0.27; one stationary state with independent
+(reference and SUMO) 0; SUMO's Krauss 0.32-0.46; one stationary state with independent
 vehicles about 1. Hence 1.5.
 
 The index detects more than one state at the loops at once, not the absence of a curve:
@@ -60,6 +60,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import pandas as pd
 
+from ..units import to_kmh
 from .fundamental import loop_points
 
 
@@ -154,7 +155,7 @@ def ring_scatter(
     jams (mask `jam` of the run's field `f`)."""
     th = th or ScatterThresholds()
     iv = loops[(loops["begin"] >= t_from - 1e-6) & (loops["nVehContrib"] > 0)]
-    iv = iv[iv["harmonicMeanSpeed"] * 3.6 < v_free_kmh]
+    iv = iv[to_kmh(iv["harmonicMeanSpeed"]) < v_free_kmh]
     jammed = near_jam(iv, jam, f, True, th.jam_margin_m)
     out = scatter(iv[~jammed], th, L_veh)
     return {**out, "n_near_jam": int(jammed.sum()), "t_from_s": float(t_from)}
