@@ -86,3 +86,49 @@ def test_same_seed_gives_byte_identical_detector_output(tmp_path):
     intervals = ET.fromstring(a.decode()).findall("interval")
     flows = np.array([float(i.get("flow")) for i in intervals if i.get("id") == "down_0"])
     assert len(flows) == 5 and flows.max() > 500.0
+
+
+def _dense_merge(tmp_path, sumo_simulation, cooperate: bool):
+    """2400 + 800 veh/h for 600 s: vehicles of each flow that arrived, the largest braking
+    of a vehicle that yielded, and whether each merger it yielded to was ahead beside it."""
+    flows = {"main": 2400.0, "ramp": 800.0}
+    req = sumocfg.Request("onramp", tmp_path / str(cooperate), seed=1, flows=flows, end=600.0)
+    res = sumocfg.resolve(req)
+    arrived = {"main": 0, "ramp": 0}
+    worst, beside = 0.0, 0
+    with sumo_simulation(["-c", str(res.config)], seed=1, cooperate=cooperate) as (api, plugin):
+        v = api.vehicle
+        while api.simulation.getTime() < 600.0:
+            api.simulationStep()
+            plugin.step()
+            for vid in api.simulation.getArrivedIDList():
+                arrived[vid.split(".")[0]] += 1
+            rec = plugin.last
+            for i, m in enumerate(rec.yielded):
+                if not m:
+                    continue
+                worst = min(worst, rec.a[i])
+                ego = rec.ids[i]
+                # the merger is on the acceleration lane, its rear ahead of the yielder's front
+                # (beside it, or still on the edge or junction before the merge)
+                lane = v.getLaneID(ego)
+                ahead = v.getLanePosition(m) - v.getLength(m) - v.getLanePosition(ego)
+                ok = lane in ("up_0", ":merge_start_1_0") or (lane == "merge_1" and ahead > 0)
+                beside += v.getLaneID(m) == "merge_0" and ok
+        counts = plugin.counts
+    return arrived, worst, beside, counts
+
+
+def test_dense_main_road_yields_to_the_ramp_and_without_it_the_ramp_is_blocked(
+    tmp_path, sumo_simulation
+):
+    # Measured (seeds 1-3): with cooperation 45-50 ramp vehicles arrive, 2760-3390 yielding
+    # vehicle-steps, none braking harder than decel; without it 16 (those before the first
+    # merger stopped at the acceleration lane's end) and the ramp is blocked.
+    arrived, worst, beside, counts = _dense_merge(tmp_path, sumo_simulation, True)
+    assert arrived["ramp"] >= 35, arrived
+    assert counts.yields > 1000 and beside == counts.yields
+    assert worst >= -1.5 - 1e-9  # the bundled vType's decel: a yield is a comfortable braking
+    assert counts.collisions == 0 and counts.teleports == 0
+    blocked, _, _, off = _dense_merge(tmp_path, sumo_simulation, False)
+    assert off.yields == 0 and blocked["ramp"] <= 20, blocked

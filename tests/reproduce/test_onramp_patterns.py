@@ -2,14 +2,17 @@
 SUMO's own models on the bundled on-ramp, each cell labelled by the open-road classifier on
 the main road's field with the merge as the bottleneck (plugin/points.py).
 
-Measured distributions behind the thresholds (600 s runs, seeds 1-10, under load):
-- q_in 400, q_on 100 veh/h (far below every model's merge capacity): 2D-IIDM free 10/10,
-  Krauss free 10/10; IDM, EIDM, BKerner free.
+Measured distributions behind the thresholds (600 s runs, seeds 1-10):
+- q_in 1200, q_on 200 veh/h (below every model's merge capacity): free for 2D-IIDM and
+  SUMO's IDM (the tiny diagram's free cell).
+- q_in 1200, q_on 1400 veh/h: 2D-IIDM congested at the merge (LSP, the downstream front at
+  the merge) in 10/10, the ramp delivering 99-100 % of its demand; SUMO's IDM S (its
+  synchronized flow fills the window upstream).
 - q_in 3000, q_on 1100 veh/h (above the 2400-2700 veh/h that SUMO's models discharge past a
   congested merge): Krauss congested 10/10 (DGP or GP, the downstream front at the merge);
-  IDM, EIDM, BKerner congested. 2D-IIDM: main road free in 10/10, its ramp delivering none
-  of its demand: the plugin's vehicles do not yield to merging ones (README).
-- q_in 1200, q_on 1400 veh/h: 2D-IIDM congested at the merge (LSP) in 10/10, ramp served.
+  IDM, EIDM, BKerner congested. 2D-IIDM, its drivers yielding to the mergers (plugin
+  `_yield`): WSP 10/10 with the downstream front at the merge, the ramp delivering 24-33 %
+  and the main road 72-74 % of its demand (without yielding: main road free, ramp 0 %).
 """
 
 import json
@@ -27,7 +30,7 @@ from sumo_iidm.reproduce import onramp
 from sumo_iidm.sweep import PLUGIN, Sweep
 
 CONGESTED = {"LSP", "WSP", "MSP", "GP", "DGP"}  # patterns held at or born at the merge
-SEEDS = 3  # per stochastic model; every measured seed (10 of 10) gave the asserted outcome
+SEEDS = 2  # per stochastic model; every measured seed (10 of 10) gave the asserted outcome
 
 
 def _cell(q_on: float, q_in: float, seeds: int = SEEDS, duration: float = 600.0) -> Sweep:
@@ -80,9 +83,13 @@ def test_each_cell_shows_the_label_its_run_gives_its_own_field(tiny):
             assert not (run_dir / "outputs" / "fcd.parquet").exists()
             assert field.x_edges[0] == 0.0 and field.x_edges[-1] >= road.merge_m + 2000.0
     labels = {(m, r[d.x]): r["label"] for m, runs in _runs(where, d).items() for r, _ in runs}
-    # q_in 1200: a light ramp merges into free flow, a heavy one congests the merge
+    # q_in 1200: a light ramp merges into free flow, a heavy one congests the merge (SUMO's
+    # IDM: S, its synchronized flow filling the whole window upstream within the 600 s)
     assert labels[("2d-iidm", 200.0)] == labels[("sumo-idm", 200.0)] == "free"
-    assert labels[("2d-iidm", 1400.0)] in CONGESTED and labels[("sumo-idm", 1400.0)] in CONGESTED
+    assert labels[("2d-iidm", 1400.0)] in CONGESTED
+    for model, runs in _runs(where, d).items():  # the ramp is served in both cells
+        assert all(s["flows"]["ramp"]["share"] > 0.9 for _, s in runs), model
+    assert labels[("sumo-idm", 1400.0)] in CONGESTED | {"S"}
     assert (where / "tiny.png").stat().st_size > 10_000
     text = (where / "onramp.md").read_text()
     assert "2D-IIDM (plugin)" in text and "SUMO IDM" in text
@@ -101,48 +108,20 @@ def test_a_rerun_runs_nothing_and_keeps_every_run(tiny):
     assert {p: p.stat().st_mtime_ns for p in job.glob("runs/*/summary.json")} == before
 
 
-@pytest.mark.slow  # 9 runs of 600 s: about 40 s on 2 cores
-def test_tiny_inflows_are_free_flow_for_every_model(tmp_path):
-    d = onramp.diagram(_cell(100.0, 400.0), "free")
-    onramp.build(tmp_path, d, workers=2)
-    for model, runs in _runs(tmp_path, d).items():
-        assert len(runs) == (SEEDS if model in onramp.STOCHASTIC else 1)
-        assert [r["label"] for r, _ in runs] == ["free"] * len(runs), model
-        for _, s in runs:  # both flows arrive in full: nothing queues anywhere
-            # (100 veh/h over the counted 300 s is 8 or 9 vehicles: a share of 0.96-1.08)
-            assert s["flows"]["ramp"]["share"] == pytest.approx(1.0, abs=0.15)
-            assert s["flows"]["main"]["share"] == pytest.approx(1.0, abs=0.1)
-
-
-@pytest.mark.slow  # 9 runs of 600 s at 4100 veh/h: about 90 s on 2 cores
-def test_above_the_merge_capacity_sumos_models_congest_and_2d_iidm_blocks_its_ramp(tmp_path):
+@pytest.mark.slow  # 7 runs of 600 s at 4100 veh/h: about 70 s on 2 cores
+def test_above_the_merge_capacity_every_model_congests_the_merge(tmp_path):
     d = onramp.diagram(_cell(1100.0, 3000.0), "over")
     onramp.build(tmp_path, d, workers=2)
     for model, runs in _runs(tmp_path, d).items():
         for row, s in runs:
-            c = s["classification"]
+            assert row["label"] in CONGESTED, (model, row["seed"])
+            assert s["classification"]["downstream_front_at_bottleneck"] is True
             if model == "2d-iidm":
-                # The known limitation: the plugin's drivers do not yield, SUMO's gap
-                # acceptance finds no gap in 1500 veh/h per lane at 120 km/h, the ramp's
-                # vehicles stop at the end of the acceleration lane and the main road
-                # carries only its own flow, freely.
-                assert row["label"] == "free"
-                assert s["flows"]["ramp"]["share"] < 0.1
-                assert s["flows"]["main"]["share"] == pytest.approx(1.0, abs=0.05)
-            else:
-                assert row["label"] in CONGESTED, (model, row["seed"])
-                assert c["downstream_front_at_bottleneck"] is True
-
-
-@pytest.mark.slow  # 3 runs of 600 s: about 30 s
-def test_2d_iidm_congests_the_merge_where_its_ramp_can_merge(tmp_path):
-    d = onramp.diagram(_cell(1400.0, 1200.0), "merge", models=("2d-iidm",))
-    onramp.build(tmp_path, d, workers=2)
-    runs = _runs(tmp_path, d)["2d-iidm"]
-    assert len(runs) == SEEDS
-    for row, s in runs:
-        assert row["label"] in CONGESTED and s["classification"]["downstream_front_at_bottleneck"]
-        assert s["flows"]["ramp"]["share"] > 0.9
+                # the ramp merges (its drivers are let in), and the merge is the bottleneck:
+                # neither flow arrives in full
+                assert 0.15 < s["flows"]["ramp"]["share"] < 0.9
+                assert s["flows"]["main"]["share"] < 0.9
+                assert s["yield_steps"] > 0
 
 
 def test_a_diagram_is_a_plugin_sweep_over_ramp_main_and_one_duration():

@@ -52,6 +52,9 @@ def register(sub) -> None:
     p.add_argument("--lookahead", type=float, default=500.0,
                    help="m within which leaders, lights, stops and lane ends are seen "
                         "(default %(default)s)")  # fmt: skip
+    p.add_argument("--no-cooperate", action="store_true",
+                   help="controlled vehicles do not slow down for vehicles merging from an "
+                        "ending lane (acceleration lane, lane drop)")  # fmt: skip
     p.add_argument(
         "--redirect-outputs",
         action="store_true",
@@ -109,7 +112,13 @@ def _handle(args) -> int:
         redirect=args.redirect_outputs,
     )
     zones = [parse_rubberneck(z) for z in args.rubberneck]
-    s = run(req, gui=args.gui, rubberneck=zones, lookahead=args.lookahead)
+    s = run(
+        req,
+        gui=args.gui,
+        rubberneck=zones,
+        lookahead=args.lookahead,
+        cooperate=not args.no_cooperate,
+    )
     models = ", ".join(sorted({v["model"] for v in s["vtypes"].values()}))
     print(
         f"{args.config}: {s['controlled_vehicles']} vehicles driven by {models} over "

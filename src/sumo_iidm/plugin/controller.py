@@ -29,7 +29,10 @@ Each step, for every controlled vehicle:
    route are standing virtual leaders; where one is closer in effect than the real leader
    (a lower acceleration from the model's own kernel) its gap is used;
 4. one call of the shared compiled `control` per (model, parameter set) updates the batch;
-5. new speeds are sent with `setSpeed` (only those that changed: under mode 32 they persist).
+5. a controlled vehicle yields to a vehicle ahead of it on an adjacent ending lane (an
+   acceleration lane, a lane drop) that signals a change into its lane: it slows down as it
+   would behind that vehicle, braking at most with its vType's decel (`_yield`);
+6. new speeds are sent with `setSpeed` (only those that changed: under mode 32 they persist).
 
 Nothing may override the model silently: the speed SUMO applied is read back the next step
 and every controlled vehicle-step in which it differs from the commanded one is counted
@@ -55,6 +58,7 @@ DEFAULT_LOOKAHEAD = 500.0  # m; see README: beyond it the leader's pull is below
 TOL_V = 1e-9  # m/s: a speed SUMO applied that differs by more was overridden
 # Signal states of SUMO's links: red and red-yellow, and yellow (see _virtual_leaders).
 RED = frozenset("rRu")
+BLINKER_RIGHT, BLINKER_LEFT = 1, 2  # bits of getSignals
 YELLOW = frozenset("yY")
 
 
@@ -100,6 +104,7 @@ class Counts:
     controlled_collisions: int = 0  # ... of them controlled
     teleports: int = 0
     virtual_leaders: int = 0  # vehicle-steps in which a light, stop or lane end was binding
+    yields: int = 0  # vehicle-steps in which a controlled vehicle slowed down for a merger
     per_vtype: dict = field(default_factory=dict)  # controlled vehicles per vType
     first_override: dict | None = None
 
@@ -118,6 +123,7 @@ class StepRecord:
     v_next: np.ndarray
     a: np.ndarray
     virtual: np.ndarray  # bool: a virtual leader's gap was used
+    yielded: list  # the merger a vehicle slowed down for, "" for none
 
 
 class _Group:
@@ -221,6 +227,7 @@ class Plugin(StepListener):
     settings: vType -> {parameter: value}, over the vTypes' own params.
     rubberneck: `Rubberneck` zones.
     lookahead: m; a vehicle without a leader (or light, stop, lane end) this close drives free.
+    cooperate: controlled vehicles yield to vehicles merging from an ending lane (`_yield`).
     """
 
     def __init__(
@@ -231,6 +238,7 @@ class Plugin(StepListener):
         settings: dict[str, dict[str, float]] | None = None,
         rubberneck=(),
         lookahead: float = DEFAULT_LOOKAHEAD,
+        cooperate: bool = True,
     ):
         if api is None:
             import libsumo as api
@@ -245,6 +253,9 @@ class Plugin(StepListener):
         self.zones = tuple(rubberneck)
         self.zone_edges = {z.edge for z in self.zones}
         self.lookahead = float(lookahead)
+        self.cooperate = bool(cooperate)
+        self._ending: list[tuple[str, int]] | None = None  # (lane, blinker towards the road)
+        self._mergers: dict[str, tuple[str, float, float]] = {}
         self.counts = Counts()
         self.warnings: list[str] = []
         self.last: StepRecord | None = None
@@ -340,6 +351,7 @@ class Plugin(StepListener):
             c.controlled_collisions += sum(1 for vid in colliding if vid in self._where)
         c.teleports += sim.getStartingTeleportNumber()
         speeds = self._read_speeds()
+        self._mergers = self._find_mergers() if self.cooperate else {}
         records = [self._update(g, step, speeds) for g in self._groups.values() if len(g)]
         self.last = _merge(step, records)
 
@@ -471,6 +483,9 @@ class Plugin(StepListener):
         a = np.empty(n)
         v_next = np.empty(n)
         self._control(g, step, v, d, dv, v_max, in_zone, a, v_next)
+        yielded = [""] * n
+        if self._mergers:
+            self._yield(g, v, d, v_max, speeds, a, v_next, yielded)
         # Send what changed; under mode 32 a commanded speed persists.
         todo = np.flatnonzero(v_next != sent)
         set_speed = f["set_speed"]
@@ -484,7 +499,95 @@ class Plugin(StepListener):
         c.controlled_vehicle_steps += n
         c.emergency_brakings += int(np.count_nonzero(a < -g.emergency[:n]))
         c.virtual_leaders += int(np.count_nonzero(virtual))
-        return StepRecord(step, list(ids), leader_ids, v, d, dv, v_max, v_next, a, virtual)
+        return StepRecord(step, list(ids), leader_ids, v, d, dv, v_max, v_next, a, virtual,
+                          yielded)  # fmt: skip
+
+    # ---- merging: controlled vehicles make room ---------------------------------------------
+
+    def _ending_lanes(self) -> list[tuple[str, int]]:
+        """The lanes that end beside a lane that goes on (acceleration lanes, lane drops),
+        with the blinker bit of a change towards the lanes that go on."""
+        lane = self.api.lane
+        out = []
+        by_edge: dict[str, list[str]] = {}
+        for lid in lane.getIDList():
+            if not lid.startswith(":"):
+                by_edge.setdefault(lane.getEdgeID(lid), []).append(lid)
+        for lids in by_edge.values():
+            goes_on = {lid: bool(lane.getLinks(lid)) for lid in lids}
+            if all(goes_on.values()) or not any(goes_on.values()):
+                continue  # no lane ends here, or the whole edge ends (the network's edge)
+            index = {lid: int(lid.rsplit("_", 1)[1]) for lid in lids}
+            on = [index[lid] for lid, ok in goes_on.items() if ok]
+            for lid, ok in goes_on.items():
+                if not ok:  # lane indices grow to the left
+                    out.append((lid, BLINKER_LEFT if min(on) > index[lid] else BLINKER_RIGHT))
+        return out
+
+    def _find_mergers(self) -> dict[str, tuple[str, float, float]]:
+        """Controlled follower -> (merger, bumper-to-bumper gap, its length) for every vehicle on an
+        ending lane that signals a change towards the lanes that go on."""
+        if self._ending is None:
+            self._ending = self._ending_lanes()
+        if not self._ending:
+            return {}
+        vehicle, on_lane = self.api.vehicle, self.api.lane.getLastStepVehicleIDs
+        out: dict[str, tuple[str, float]] = {}
+        for lane, blinker in self._ending:
+            for m in on_lane(lane):
+                if not vehicle.getSignals(m) & blinker:
+                    continue
+                side = vehicle.getLeftFollowers if blinker == BLINKER_LEFT else (
+                    vehicle.getRightFollowers)  # fmt: skip
+                for fid, dist in side(m):
+                    group = self._where.get(fid)
+                    if group is None:
+                        continue
+                    # getNeighbors' distance excludes the follower's minGap, as getLeader's
+                    gap = dist + group.min_gap[group.slot[fid]]
+                    if dist > 0 and gap < out.get(fid, ("", math.inf, 0.0))[1]:
+                        out[fid] = (m, gap, vehicle.getLength(m))
+        return out
+
+    def _yield(self, g: _Group, v, d, v_max, speeds, a, v_next, yielded) -> None:
+        """Make room for a merger ahead: the speed the model would drive behind it, reached
+        braking at most with the vType's decel, where that is slower than the model's own,
+        and only where the merger fits between the vehicle and its own leader (gap d):
+        yielding beside a queue would only park the main road beside the waiting mergers.
+
+        Why: under speed mode 32 SUMO's cooperative slow-downs for lane changers are not
+        applied, and without one a merger at the end of an acceleration lane, standing,
+        waits for a gap that dense traffic never leaves (measured: the bundled on-ramp's
+        ramp delivered none of 800 veh/h beside 2400 veh/h)."""
+        idx = [g.slot[fid] for fid in self._mergers if g.slot.get(fid) is not None
+               and self._where.get(fid) is g]  # fmt: skip
+        if not idx:
+            return
+        idx = np.array(idx)
+        gap = np.array([self._mergers[g.ids[i]][1] for i in idx])
+        room = np.array([self._mergers[g.ids[i]][2] for i in idx]) + gap + g.d0
+        fits = d[idx] >= room
+        if not fits.any():
+            return
+        idx, gap = idx[fits], gap[fits]
+        get_speed = self._fn["speed"]
+        vm = np.array([speeds.get(m, None) if m in speeds else get_speed(m)
+                       for m, _, _ in (self._mergers[g.ids[i]] for i in idx)])  # fmt: skip
+        T = g.T[: v.shape[0]]
+        # Behind the merger by the vType's minGap more than the model would stand, so that
+        # SUMO's gap acceptance (which wants minGap free behind the merger) lets it in.
+        gap = gap - g.min_gap[idx]
+        a_m = g.accelerations(v[idx], gap, vm - v[idx], T[idx], v_max[idx], g.P)
+        a_m = np.maximum(a_m, -g.decel[idx])
+        v_m = np.maximum(v[idx] + a_m * self.dt, 0.0)
+        use = v_m < v_next[idx]
+        if use.any():
+            pick = idx[use]
+            v_next[pick] = v_m[use]
+            a[pick] = (v_m[use] - v[pick]) / self.dt
+            self.counts.yields += int(use.sum())
+            for i in pick.tolist():
+                yielded[i] = self._mergers[g.ids[i]][0]
 
     def _control(self, g, step, v, d, dv, v_max, in_zone, a, v_next) -> None:
         """One compiled call per rubbernecking (gamma, phi); one call without zones."""
@@ -658,7 +761,7 @@ def _merge(step: int, records: list[StepRecord]) -> StepRecord:
     empty = np.zeros(0)
     if not records:
         return StepRecord(step, [], [], empty, empty, empty, empty, empty, empty,
-                          np.zeros(0, dtype=bool))  # fmt: skip
+                          np.zeros(0, dtype=bool), [])  # fmt: skip
     cat = np.concatenate
     return StepRecord(
         step,
@@ -666,4 +769,5 @@ def _merge(step: int, records: list[StepRecord]) -> StepRecord:
         [i for r in records for i in r.leaders],
         *(cat([getattr(r, name) for r in records])
           for name in ("v", "d", "dv", "v_max", "v_next", "a", "virtual")),
+        [i for r in records for i in r.yielded],
     )  # fmt: skip

@@ -33,15 +33,19 @@ def _api(gui: bool):
 
 
 def run(
-    req: sumocfg.Request, gui: bool = False, rubberneck=(), lookahead: float = DEFAULT_LOOKAHEAD
+    req: sumocfg.Request,
+    gui: bool = False,
+    rubberneck=(),
+    lookahead: float = DEFAULT_LOOKAHEAD,
+    cooperate: bool = True,
 ) -> dict:
     """Run the scenario of `req` to its end with the plugin; return the summary."""
     out = Path(req.out)
     with open_directory(out):  # one run per directory
-        return _run(req, out, gui, rubberneck, lookahead)
+        return _run(req, out, gui, rubberneck, lookahead, cooperate)
 
 
-def _run(req: sumocfg.Request, out: Path, gui: bool, rubberneck, lookahead: float) -> dict:
+def _run(req, out: Path, gui: bool, rubberneck, lookahead: float, cooperate: bool) -> dict:
     for name in OUTPUTS:
         io.remove(out / name)
     wall0 = time.perf_counter()
@@ -53,6 +57,7 @@ def _run(req: sumocfg.Request, out: Path, gui: bool, rubberneck, lookahead: floa
         "sumocfg": "run.sumocfg",
         "seed": req.seed,
         "lookahead_m": lookahead,
+        "cooperate": cooperate,
         "rubberneck": [vars(z) for z in rubberneck],
         "vtypes": {
             t: {"model": a.model, "params": vars(a.params)} for t, a in res.assignments.items()
@@ -76,7 +81,7 @@ def _run(req: sumocfg.Request, out: Path, gui: bool, rubberneck, lookahead: floa
         mapping = {t: a.model for t, a in res.assignments.items()}
         settings = {t: req.settings.get(t, {}) for t in res.assignments}
         plugin = Plugin(api, seed=req.seed or 0, vtypes=mapping, settings=settings,
-                        rubberneck=rubberneck, lookahead=lookahead)  # fmt: skip
+                        rubberneck=rubberneck, lookahead=lookahead, cooperate=cooperate)  # fmt: skip
         sim = api.simulation
         t_end = res.end
         while sim.getMinExpectedNumber() > 0 and sim.getTime() < t_end - 1e-9:
@@ -132,6 +137,7 @@ def _result(plugin, res, status, reason, steps, step_wall, wall0, sim_time) -> d
                 "overridden_speeds": c.overridden,
                 "first_override": c.first_override,
                 "virtual_leader_steps": c.virtual_leaders,
+                "yield_steps": c.yields,
                 "collisions": c.collisions,
                 "controlled_collisions": c.controlled_collisions,
                 "teleports": c.teleports,
