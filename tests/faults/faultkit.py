@@ -3,6 +3,7 @@
 import hashlib
 import json
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -27,13 +28,21 @@ def cli(*args, timeout=300, **kw) -> subprocess.CompletedProcess:
 
 
 def start(*args) -> subprocess.Popen:
-    return subprocess.Popen(
-        [*CLI, *map(str, args)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        env=ENV,
-    )
+    # A job a shell script starts in the background ignores SIGINT, and its children
+    # inherit that (measured: a suite run as `bash .ci/run &` saw the runs ignore Ctrl-C and
+    # run to their end). The tests play a user's Ctrl-C in the foreground: while the child
+    # starts, the parent has a handler, which exec resets to the default in the child.
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        return subprocess.Popen(
+            [*CLI, *map(str, args)],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            env=ENV,
+        )
+    finally:
+        signal.signal(signal.SIGINT, before)
 
 
 def wait_for(predicate, timeout=120.0, proc=None) -> None:
