@@ -43,6 +43,7 @@ import math
 import warnings
 from dataclasses import dataclass, field
 from itertools import repeat
+from typing import NamedTuple
 
 import numpy as np
 from traci.step import StepListener  # libsumo's step listeners are traci's class too
@@ -90,6 +91,14 @@ class Rubberneck:
     def bottleneck(self) -> Bottleneck:
         # control() only reads gamma and phi; the zone test is the plugin's (edge, position).
         return Bottleneck(0.0, 0.0, float(self.gamma), float(self.phi))
+
+
+class Merger(NamedTuple):
+    """A vehicle that signals a change from an ending lane in front of a controlled one."""
+
+    vehicle: str
+    gap: float  # m, bumper to bumper: the follower's front to the merger's rear
+    length: float  # m, the merger's
 
 
 @dataclass
@@ -255,7 +264,7 @@ class Plugin(StepListener):
         self.lookahead = float(lookahead)
         self.cooperate = bool(cooperate)
         self._ending: list[tuple[str, int]] | None = None  # (lane, blinker towards the road)
-        self._mergers: dict[str, tuple[str, float, float]] = {}
+        self._mergers: dict[str, Merger] = {}  # controlled follower -> the merger ahead
         self.counts = Counts()
         self.warnings: list[str] = []
         self.last: StepRecord | None = None
@@ -524,8 +533,8 @@ class Plugin(StepListener):
                     out.append((lid, BLINKER_LEFT if min(on) > index[lid] else BLINKER_RIGHT))
         return out
 
-    def _find_mergers(self) -> dict[str, tuple[str, float, float]]:
-        """Controlled follower -> (merger, bumper-to-bumper gap, its length) for every vehicle on an
+    def _find_mergers(self) -> dict[str, Merger]:
+        """Controlled follower -> the nearest `Merger` in front of it, for every vehicle on an
         ending lane that signals a change towards the lanes that go on."""
         if self._ending is None:
             self._ending = self._ending_lanes()
@@ -545,8 +554,8 @@ class Plugin(StepListener):
                         continue
                     # getNeighbors' distance excludes the follower's minGap, as getLeader's
                     gap = dist + group.min_gap[group.slot[fid]]
-                    if dist > 0 and gap < out.get(fid, ("", math.inf, 0.0))[1]:
-                        out[fid] = (m, gap, vehicle.getLength(m))
+                    if dist > 0 and (fid not in out or gap < out[fid].gap):
+                        out[fid] = Merger(m, gap, vehicle.getLength(m))
         return out
 
     def _yield(self, g: _Group, v, d, v_max, speeds, a, v_next, yielded) -> None:
@@ -558,21 +567,20 @@ class Plugin(StepListener):
         Why: under speed mode 32 SUMO's cooperative slow-downs for lane changers are not
         applied, and without one a merger at the end of an acceleration lane, standing,
         waits for a gap that dense traffic never leaves (measured: the bundled on-ramp's
-        ramp delivered none of 800 veh/h beside 2400 veh/h)."""
-        idx = [g.slot[fid] for fid in self._mergers if g.slot.get(fid) is not None
-               and self._where.get(fid) is g]  # fmt: skip
-        if not idx:
+        ramp delivered 4.5 % of its 800 veh/h beside 1800 veh/h)."""
+        mergers = self._mergers
+        idx = np.array([g.slot[fid] for fid in mergers if self._where.get(fid) is g], dtype=int)
+        if not idx.size:
             return
-        idx = np.array(idx)
-        gap = np.array([self._mergers[g.ids[i]][1] for i in idx])
-        room = np.array([self._mergers[g.ids[i]][2] for i in idx]) + gap + g.d0
-        fits = d[idx] >= room
+        ahead = [mergers[g.ids[i]] for i in idx]
+        gap = np.array([m.gap for m in ahead])
+        fits = d[idx] >= gap + np.array([m.length for m in ahead]) + g.d0
         if not fits.any():
             return
         idx, gap = idx[fits], gap[fits]
         get_speed = self._fn["speed"]
-        vm = np.array([speeds.get(m, None) if m in speeds else get_speed(m)
-                       for m, _, _ in (self._mergers[g.ids[i]] for i in idx)])  # fmt: skip
+        ids = [m.vehicle for m, ok in zip(ahead, fits, strict=True) if ok]
+        vm = np.array([speeds[m] if m in speeds else get_speed(m) for m in ids])
         T = g.T[: v.shape[0]]
         # Behind the merger by the vType's minGap more than the model would stand, so that
         # SUMO's gap acceptance (which wants minGap free behind the merger) lets it in.
@@ -586,8 +594,8 @@ class Plugin(StepListener):
             v_next[pick] = v_m[use]
             a[pick] = (v_m[use] - v[pick]) / self.dt
             self.counts.yields += int(use.sum())
-            for i in pick.tolist():
-                yielded[i] = self._mergers[g.ids[i]][0]
+            for i, m in zip(pick.tolist(), np.array(ids, dtype=object)[use], strict=True):
+                yielded[i] = m
 
     def _control(self, g, step, v, d, dv, v_max, in_zone, a, v_next) -> None:
         """One compiled call per rubbernecking (gamma, phi); one call without zones."""
