@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError, RunError
+from ..units import to_kmh
 from .field import Field
 
 # the columns SUMO's Parquet fcd output gives `timestep time` and the vehicle's lane, pos, speed
@@ -91,7 +92,7 @@ def field_from_fcd(path: Path, offset_m: dict[str, float], grid: Grid) -> Field:
         lane = which.to_numpy(zero_copy_only=False)[keep].astype(np.int64)
         t = batch.column("timestep_time").to_numpy()[keep]
         x = offsets[lane] + batch.column("vehicle_pos").to_numpy().astype(float)[keep]
-        v = batch.column("vehicle_speed").to_numpy().astype(float)[keep] * 3.6
+        v = to_kmh(batch.column("vehicle_speed").to_numpy().astype(float)[keep])
         for name, values in (("time", t), ("position", x), ("speed", v)):
             if not np.all(np.isfinite(values)):
                 raise RunError(f"fcd output {path} holds a non-finite {name}")

@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InputError
-from .scatter import ScatterThresholds, loop_position_m, near_jam, scatter
+from .scatter import ScatterThresholds, congested_scatter, loop_position_m
 
 
 @dataclass(frozen=True)
@@ -114,10 +114,5 @@ def upstream_scatter(
     """`scatter.scatter` of the congested loop data upstream of the merge: intervals with a
     harmonic mean speed below the run's free-flow threshold and no wide moving jam cell
     (mask `jam` on the run's field `f`) within `th.jam_margin_m` of the loop meanwhile."""
-    th = th or ScatterThresholds()
     x = np.array([loop_position_m(i) for i in loops["id"]])
-    iv = loops[(x < merge_m) & (loops["nVehContrib"].to_numpy() > 0)]
-    iv = iv[iv["harmonicMeanSpeed"] * 3.6 < v_free_kmh]
-    jammed = near_jam(iv, jam, f, False, th.jam_margin_m)
-    out = scatter(iv[~jammed], th, L_veh)
-    return {**out, "n_near_jam": int(jammed.sum()), "n_loops": int(iv["id"].nunique())}
+    return congested_scatter(loops[x < merge_m], jam, f, False, v_free_kmh, th, L_veh)

@@ -153,9 +153,26 @@ def ring_scatter(
 ) -> dict:
     """`scatter` of a ring run's congested intervals from t_from on, outside the wide moving
     jams (mask `jam` of the run's field `f`)."""
+    iv = loops[loops["begin"] >= t_from - 1e-6]
+    out = congested_scatter(iv, jam, f, True, v_free_kmh, th, L_veh)
+    return {**out, "t_from_s": float(t_from)}
+
+
+def congested_scatter(
+    iv: pd.DataFrame,
+    jam: np.ndarray,
+    f,
+    periodic: bool,
+    v_free_kmh: float,
+    th: ScatterThresholds | None = None,
+    L_veh: float = 5.0,
+) -> dict:
+    """`scatter` of the loop intervals `iv` that counted vehicles, ran below the run's
+    free-flow threshold and had no wide moving jam cell (mask `jam` of the run's field `f`)
+    within `th.jam_margin_m` of the loop meanwhile; with the count left out near jams."""
     th = th or ScatterThresholds()
-    iv = loops[(loops["begin"] >= t_from - 1e-6) & (loops["nVehContrib"] > 0)]
+    iv = iv[iv["nVehContrib"].to_numpy() > 0]
     iv = iv[to_kmh(iv["harmonicMeanSpeed"]) < v_free_kmh]
-    jammed = near_jam(iv, jam, f, True, th.jam_margin_m)
+    jammed = near_jam(iv, jam, f, periodic, th.jam_margin_m)
     out = scatter(iv[~jammed], th, L_veh)
-    return {**out, "n_near_jam": int(jammed.sum()), "t_from_s": float(t_from)}
+    return {**out, "n_near_jam": int(jammed.sum()), "n_loops": int(iv["id"].nunique())}
