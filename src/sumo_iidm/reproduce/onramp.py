@@ -286,11 +286,7 @@ def markdown(freq: pd.DataFrame, d: Diagram) -> list[str]:
 
 
 @dataclass
-class Result:
-    lines: list  # the markdown section
-    runs: int
-    failed: int
-    wall_s: float
+class Result(patterns.Result):
     table: pd.DataFrame  # every model's runs (`runs_table`)
 
 
