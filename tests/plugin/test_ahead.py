@@ -131,3 +131,61 @@ def test_the_route_ahead_is_checked_once_a_second(road, sumo_simulation, monkeyp
     with sumo_simulation(road, seed=1) as (api, plugin):
         drive(api, plugin, 30.0)
     assert 29 <= len(calls) <= 31
+
+
+def test_a_limit_set_on_the_vehicles_own_lane_is_followed_within_a_second(road, sumo_simulation):
+    """The allowed speed is read with the lane and once a second (sense.Sensor.read). At 10 s,
+    200 m into a, a's limit is set to 10 m/s: from 11.1 s on the model's desired speed is
+    10 m/s (its cached 20 m/s would keep it at 20 m/s, as FREE mode lets it), and by 30 s,
+    still on a, it has slowed to below 12 m/s, never braking harder than b."""
+    seen = []
+
+    def lower(api):
+        t = api.simulation.getTime()
+        if abs(t - 10.0) < 1e-9:
+            api.lane.setMaxSpeed("a_0", 10.0)
+        if plugin_ref and plugin_ref[0].last is not None and len(plugin_ref[0].last.ids):
+            seen.append((t, float(plugin_ref[0].last.v_max[0])))
+
+    plugin_ref = []
+    with sumo_simulation(road, seed=1) as (api, plugin):
+        plugin_ref.append(plugin)
+        track = drive(api, plugin, 30.0, lower)
+    assert max(t for t, v_max in seen if v_max > 10.0 + 1e-9) <= 11.1 + 1e-6
+    assert [ln for _t, ln, *_ in track][-1] == "a_0"
+    assert 9.5 < track[-1][3] < 12.0
+    speeds = np.array([s for *_, s in track])
+    assert np.diff(speeds).min() / 0.1 >= -1.5 - 1e-6
+
+
+def test_above_the_limit_a_free_vehicle_brakes_at_b_and_a_close_leader_still_brakes_harder():
+    """constraints.above_limit at v = 20 m/s over a 10 m/s limit: eq. (4) alone brakes a free
+    vehicle at 0.8 (1 - 2^4) = -12 m/s^2, eased to b = 1.5; behind a standing car 15 m ahead
+    the model's leader term asks for more than b, and that is kept; below the limit nothing
+    changes."""
+    from sumo_iidm.models import module, parameters
+    from sumo_iidm.plugin.constraints import above_limit
+    from sumo_iidm.plugin.vehicles import Vehicles
+
+    P = parameters("2d-iidm", {}).kernel()
+    accelerations = module("2d-iidm").accelerations
+    V = Vehicles()
+    for vid in ("free", "close", "below"):
+        V.add(vid, b=P.b, T=1.5)
+    v = np.array([20.0, 20.0, 8.0])
+    d = np.array([np.inf, 15.0, np.inf])
+    dv = np.array([0.0, -20.0, 0.0])
+    v_max = np.full(3, 10.0)
+
+    def acc(idx, v_, d_, dv_, vmax_):
+        return accelerations(v_[idx], d_[idx], dv_[idx], V["T"][idx], vmax_[idx], P)
+
+    a = acc(np.arange(3), v, d, dv, v_max)
+    assert a[0] == pytest.approx(P.a_max * (1 - 16)) and a[1] < -P.b and a[2] > 0
+    leader_only = acc(np.array([1]), v, d, dv, v)[0]
+    v_next = np.maximum(v + a * 0.1, 0.0)
+    eased = above_limit(V, v, d, dv, v_max, a, v_next, acc, 0.1)
+    assert eased.tolist() == [True, leader_only > a[1], False]
+    assert a[0] == pytest.approx(-P.b) and v_next[0] == pytest.approx(20.0 - 0.1 * P.b)
+    assert a[1] == pytest.approx(max(acc(np.array([1]), v, d, dv, v_max)[0], leader_only))
+    assert a[1] < -P.b and v_next[2] == pytest.approx(8.0 + 0.1 * a[2])

@@ -188,7 +188,9 @@ def cut_ins(counts: Counts, V, r, moved: set, lane_of, lookahead: float) -> None
     """Record the step's cut-ins (`cut_in`) as (gap, own speed, speed difference), and
     remember the step's leaders and gaps."""
     seen = V["gap_seen"]
-    for i in np.flatnonzero(r.d < np.minimum(seen, 0.9 * lookahead)).tolist():
+    # Only a new, closer leader can be one: filtered for all vehicles at once.
+    new = (r.leaders != np.array(V.leaders, dtype=object)) & (r.leaders != "")
+    for i in np.flatnonzero(new & (r.d < np.minimum(seen, 0.9 * lookahead))).tolist():
         lid = r.leaders[i]
         if cut_in(V.leaders[i], seen[i], lid, r.d[i], i not in moved,
                   lambda lid=lid, i=i: lane_of(lid) == r.lanes[i], lookahead):  # fmt: skip

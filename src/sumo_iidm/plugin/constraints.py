@@ -3,6 +3,7 @@
 - `obstacles` and `lights`: standing virtual leaders at stops, lane ends and red or yellow
   lights;
 - `limits_ahead`: braking at the model's b for a lower speed limit ahead;
+- `above_limit`: braking at b for a limit lowered under the vehicle;
 - `cap_braking`: no vehicle brakes harder than its vType's emergencyDecel;
 - `speed_modes`: SAFE near links with foes, FREE elsewhere (controller.py says why).
 
@@ -118,6 +119,25 @@ def limits_ahead(V, ahead, r, a, v_next, dt: float):
     # Where SUMO's own braking for the limit (at the vType's decel) could bind.
     near = over & (dv2 >= 2.0 * V["decel"] * (s - 2.0 * v * dt))
     return use, near
+
+
+def above_limit(V, v, d, dv, v_max, a, v_next, accelerations, dt: float) -> np.ndarray:
+    """A vehicle above its allowed speed (its lane's limit lowered under it through TraCI, a
+    variable speed sign) slows down at the model's b, as for a limit ahead, unless its
+    leader asks for more. Eq. (4)'s free-road term alone would brake at a_max((v/v_max)^4 -
+    1): -12 m/s^2 at twice the limit, which the paper's fixed v_max never meets. In place;
+    returns who was eased. (`accelerations` at v_max = v is the leader's term alone.)"""
+    b = V["b"]
+    idx = np.flatnonzero((v > v_max) & (a < -b))
+    if not idx.size:
+        return np.zeros(v.shape[0], dtype=bool)
+    a_leader = accelerations(idx, v, d, dv, v)
+    want = np.maximum(a[idx], np.minimum(-b[idx], a_leader))
+    eased = np.zeros(v.shape[0], dtype=bool)
+    eased[idx] = want > a[idx]
+    a[idx] = want
+    v_next[idx] = np.maximum(v[idx] + want * dt, 0.0)
+    return eased
 
 
 def cap_braking(V, v, a, v_next, overlap, rubberneck, dt: float) -> int:

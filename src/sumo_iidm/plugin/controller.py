@@ -42,7 +42,8 @@ Each step, for every controlled vehicle:
 4. one call of the shared compiled `control` per (model, parameter set) and rubbernecking
    zone (zones.py) updates the vehicles with the reference engine's kernel, integrator and
    time gaps;
-5. a lower speed limit ahead (a turn, a 30 km/h zone) is met braking at the model's b;
+5. a lower speed limit ahead (a turn, a 30 km/h zone), or one lowered under the vehicle,
+   is met braking at the model's b;
    vehicles yield to mergers from ending lanes (merging.py); a gap of 0 m or less, where
    the model's equations have no value, brakes with the vType's emergencyDecel;
 6. the speed mode follows the junctions ahead, and the new speeds go to SUMO (`setSpeed`);
@@ -244,13 +245,13 @@ class Plugin(StepListener):
             edge = self._lane_edge[lane] = self.api.lane.getEdgeID(lane) if lane else ""
         return edge
 
-    def _read(self) -> sense.Readings:
+    def _read(self, recheck: bool) -> sense.Readings:
         V = self.V
         try:
-            return self._sensor.read(V)
+            return self._sensor.read(V, recheck)
         except self._errors:
             self.members.drop_vanished()
-            return self._sensor.read(V)
+            return self._sensor.read(V, recheck)
 
     # ---- each step --------------------------------------------------------------------------
 
@@ -271,14 +272,15 @@ class Plugin(StepListener):
 
     def _update(self, step: int) -> Frame:
         V = self.V
-        r = self._read()
+        recheck = step % CHECK_STEPS == 0
+        r = self._read(recheck)
         n = len(V)
         c = self.counts
         accounting.applied(c, self.api, V, r, self.last, step, self.dt)
         # What lies ahead changes only with the lane: read it again where the lane changed,
         # and where a limit ahead or the route changed under it (checked once a second).
         moved = r.moved
-        if step % CHECK_STEPS == 0:
+        if recheck:
             stale = self.ahead.check(V)
             if stale:
                 moved = sorted(set(moved) | set(stale))
@@ -314,7 +316,10 @@ class Plugin(StepListener):
         rubberneck = self._control(step, v, np.where(overlap, np.inf, d), dv, v_max, r, a,
                                    v_next)  # fmt: skip
         constraints.ease_standing(V, v, r.pos, d, virtual, a_real, a, v_next, self.dt)
+        eased = constraints.above_limit(V, v, np.where(overlap, np.inf, d), dv, v_max, a,
+                                        v_next, self._accelerations, self.dt)  # fmt: skip
         limited, limit_near = constraints.limits_ahead(V, self.ahead, r, a, v_next, self.dt)
+        limited |= eased
         yielded = [""] * n
         if self.cooperate:
             for i, m in self._yields(v, d, v_max, a, v_next, r.pos):

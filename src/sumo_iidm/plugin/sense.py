@@ -1,7 +1,8 @@
 """What SUMO tells the plugin about every controlled vehicle each step.
 
-Four getters per vehicle (speed, allowed speed, lane, lane position), each mapped over the
-fleet with libsumo's raw functions, which skip a Python frame per call. The leader: on the
+Three getters per vehicle (speed, lane, lane position), each mapped over the fleet with
+libsumo's raw functions, which skip a Python frame per call; the allowed speed is read where
+the lane changed, and for every vehicle once a second. The leader: on the
 vehicle's own lane it is the next vehicle of the lane's list (`lane.getLastStepVehicleIDs`,
 ordered by position), with the gap from the two positions and the leader's length; only the
 front vehicle of each lane asks SUMO's `getLeader`, whose search beyond the lane end, across
@@ -122,19 +123,28 @@ class Sensor:
             out[k] = c
         return out
 
-    def read(self, V) -> Readings:
+    def read(self, V, recheck: bool = True) -> Readings:
         """Read the controlled vehicles `V` (vehicles.Vehicles): their speeds, lanes and
-        leaders. Uses their minGap (getLeader's gap excludes the follower's), their lengths,
+        leaders; their allowed speeds where their lane changed, every one's if `recheck`. Uses their minGap (getLeader's gap excludes the follower's), their lengths,
         their lanes' numbers and paths as read when they entered their lanes (ahead.py)."""
         fn = self.fn
         ids = V.ids
         n = len(ids)
         speed, lane_pos, lane_of = fn["speed"], fn["lane_pos"], fn["lane"]
         v = np.fromiter(map(speed, ids), dtype=np.float64, count=n)
-        allowed = np.fromiter(map(fn["allowed"], ids), dtype=np.float64, count=n)
         lanes = list(map(lane_of, ids))
         pos = np.fromiter(map(lane_pos, ids), dtype=np.float64, count=n)
-        moved = [i for i, (a, b) in enumerate(zip(lanes, V.lanes, strict=True)) if a != b]
+        moved = np.flatnonzero(np.array(lanes, dtype=object)
+                               != np.array(V.lanes, dtype=object)).tolist()  # fmt: skip
+        # The allowed speed changes with the lane; a limit or speed factor set through
+        # TraCI is seen at the next check (`recheck`, once a second, as the limits ahead).
+        allowed, get_allowed = V["allowed"], fn["allowed"]
+        if recheck:
+            allowed[:] = np.fromiter(map(get_allowed, ids), dtype=np.float64, count=n)
+        else:
+            for i in moved:
+                allowed[i] = get_allowed(ids[i])
+        allowed = allowed.copy()
         d = np.full(n, np.inf)
         dv = np.zeros(n)
         leaders = np.full(n, "", dtype=object)
