@@ -100,6 +100,10 @@ def _run(city, kind: str, out: Path, seed: int = SEED) -> dict:
     if kind == "plugin":
         req = sumocfg.Request(str(city.config), out, mapping={"private": Choice("2d-iidm")},
                               seed=seed, redirect=True)  # fmt: skip
+    elif kind == "plugin_idm":  # the package's IDM through the plugin, SUMO's mapped IDM's T
+        T = float(compare.matched_attributes("IDM")["tau"])
+        req = sumocfg.Request(str(city.config), out, mapping={"private": Choice("idm")},
+                              settings={"private": {"T": T}}, seed=seed, redirect=True)  # fmt: skip
     else:
         inputs = compare.read_inputs(city.config)
         members = compare.members(inputs, ["private"])
@@ -249,6 +253,21 @@ def test_arrivals_are_within_a_few_percent_of_sumos_idm(runs, name):
     mine = compare.arrivals(runs(name, "plugin"))
     idm = compare.arrivals(runs(name, "idm"))
     assert abs(mine - idm) <= ARRIVALS_TOL * idm, (mine, idm)
+
+
+@pytest.mark.parametrize("name", scenarios(("grid_priority", "grid_rbl")))
+def test_the_arrivals_above_sumos_idm_are_the_couplings_not_the_models(runs, name):
+    """`_MORE`'s excess at unsignalised junctions comes with the plugin, whichever model it
+    drives: the package's own IDM at SUMO's mapped IDM's parameters (T = tau = 1.2 s)
+    through the plugin delivers within 5 % of 2D-IIDM through it, and more than 5 % above
+    SUMO's IDM. Seeds 1-5, summed (2D-IIDM / the plugin's IDM / SUMO's IDM):
+    grid_priority 786 / 786 / 706, grid_rbl 751 / 760 / 633; seed 1: 163 / 164 / 144 and
+    153 / 153 / 124."""
+    mine = compare.arrivals(runs(name, "plugin"))
+    same = compare.arrivals(runs(name, "plugin_idm"))
+    idm = compare.arrivals(runs(name, "idm"))
+    assert abs(mine - same) <= ARRIVALS_TOL * same, (mine, same)
+    assert same > (1.0 + ARRIVALS_TOL) * idm, (same, idm)
 
 
 @pytest.mark.slow

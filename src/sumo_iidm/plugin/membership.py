@@ -139,6 +139,9 @@ class Membership:
         min_gap = MIN_GAP_FRACTION * params.d0
         vehicle.setMinGap(vid, min_gap)
         vehicle.setTau(vid, group.tau_free)
+        # SUMO plans junction crossings (when it arrives at a link, when it has left it) with
+        # the vehicle's accel: the model's, so that foes are let go by what it will do.
+        vehicle.setAccel(vid, params.a_max)
         self.V.add(
             vid, group=g, key=key,
             # The initial time gap as the reference engine draws it (engine/fleet.py).
