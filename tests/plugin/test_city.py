@@ -14,15 +14,16 @@ that says why (`_MORE`, `_EB` below):
 
 | scenario      | collisions | teleports | emergency brakings | arrivals  |
 |---------------|------------|-----------|--------------------|-----------|
-| grid_priority | 0 / 0      | 0 / 0     | 0 / 0              | 161 / 144 |
-| grid_rbl      | 0 / 0      | 0 / 0     | 3 / 20             | 156 / 124 |
-| roundabout    | 0 / 0      | 0 / 0     | 0 / 0              | 168 / 162 |
+| grid_priority | 0 / 0      | 0 / 0     | 0 / 0              | 163 / 144 |
+| grid_rbl      | 0 / 0      | 0 / 0     | 0 / 20             | 153 / 124 |
+| roundabout    | 0 / 0      | 0 / 0     | 0 / 0              | 169 / 162 |
 | zipper        | 0 / 0      | 0 / 0     | 0 / 1              | 86 / 120  |
-| arterial      | 0 / 0      | 0 / 0     | 1 / 3              | 110 / 105 |
-| city          | 0 / 0      | 0 / 0     | 3 / 0              | 155 / 150 |
+| arterial      | 0 / 0      | 0 / 0     | 0 / 3              | 109 / 105 |
+| city          | 0 / 0      | 0 / 0     | 3 / 0              | 154 / 150 |
 
-Over seeds 1-5 (scratch): no collision of the plugin's in any scenario but the arterial's
-one at seed 4 (in a junction, SAFE mode; IDM none there), IDM's 4 in the city (seeds 3, 5).
+Over seeds 1-5 (scratch; sums, plugin / IDM): emergency brakings city 9 / 5, zipper 2 / 3,
+arterial 0 / 12, grid_rbl 2 / 58; collisions: the city's 1 at seed 3 (a junction, SAFE mode,
+SUMO's junction model let a bus and a controlled car in together; IDM none), none elsewhere.
 The zipper breaks down at seed 1 only (its own test below).
 """
 
@@ -175,25 +176,25 @@ def test_a_bad_scenario_request_names_the_problem(tmp_path, bad, words):
 
 # What does not hold, and why (strict: a change that makes one hold must update it).
 _MORE = pytest.mark.xfail(strict=True, reason=(
-    "at unsignalised junctions 2D-IIDM through the plugin delivers more than SUMO's IDM with "
-    "the mapped parameters (seeds 1-5: grid_priority 157-163 against 143-147, grid_rbl "
-    "154-162 against 111-128; the city's within 5 % at seed 1). SUMO's junction model plans "
-    "with each vehicle's vType accel: the plugin's keep their members' (SUMO's default 2.6 "
-    "m/s^2) while the model drives with a_max = 0.8; the mapped IDM has 0.8 for both. Seed 1, "
-    "IDM with the members' own attributes: grid_priority 167, grid_rbl 159, city 190; with "
-    "accel 0.8 only: 148, 132, 150 (plugin 161, 156, 166, between the two). With the "
-    "controlled vehicles' accel set to a_max (scratch) the city delivered 119 and 136 at seeds "
-    "2 and 3 (IDM 103 and 114) and seed 1 had a junction collision: which accel SUMO should "
-    "plan with is a decision left open (README, known limitations)"))  # fmt: skip
+    "at unsignalised junctions the plugin delivers more than SUMO's IDM with the mapped "
+    "parameters (seeds 1-5, sums: grid_priority 786 against 706, grid_rbl 751 against 633). "
+    "It is the coupling's, not 2D-IIDM's: the package's IDM at the same parameters through "
+    "the plugin delivers 786 and 760 (test_the_arrivals_above_sumos_idm_are_the_couplings_"
+    "not_the_models). Part is the decel SUMO plans junction stops with (the members' 4.5 "
+    "against the mapped 1.5: SUMO's IDM with 4.5 delivers 151-155 a seed on grid_priority); "
+    "setting the controlled vehicles' decel to b closes most of it but doubles the small "
+    "city's junction collisions and gives the arterial 14 emergency brakings (README, known "
+    "limitations): a decision left open"))  # fmt: skip
 
 _EB = pytest.mark.xfail(strict=True, reason=(
     "in the small random city SUMO counts 3 emergency brakings of the plugin's vehicles at "
-    "seed 1, IDM's none. car124: SUMO's lane changer moved it across the internal lanes of "
-    "junction 49 (:49_6_1 -> :49_6_0, t = 289.7 s, SAFE mode) into a gap of 1.65 m behind "
-    "car157. car64 (t = 122.5 s) and car86: each yielded at decel to a controlled car that "
-    "had to leave its lane (merging.STRATEGIC_M), which SUMO's lane changer then put 7 m in "
-    "front of it at 6.8 m/s (its tau in SAFE mode is 0.5 s). Before that yielding: 1 at seed "
-    "1, and over seeds 1-5 the plugin 4 against IDM's 3"))  # fmt: skip
+    "seed 1, IDM's none (seeds 1-5: 9 against 5). car64 (t = 122.5 s) and car86 (139.0 s): "
+    "each yielded to a slower controlled car that had to leave its lane (merging.STRATEGIC_M) "
+    "and that SUMO's lane changer put 7 m in front of it the step it began to signal (SUMO "
+    "accepts a gap in front of a braking vehicle by its braking alone); the leader is slower, "
+    "so the model's braking holds. car168 (273.9 s) on a junction's internal lane. Braking at "
+    "decel behind new leaders that draw away (constraints.relieve_cut_ins) took seed 1 from 6 "
+    "to 3"))  # fmt: skip
 
 
 # ---- safety against SUMO's IDM ---------------------------------------------------------------------
@@ -219,8 +220,8 @@ def test_no_more_teleports_than_sumos_idm(runs, name):
 def test_no_more_emergency_brakings_than_sumos_idm(runs, name):
     """SUMO's own count (statistic-output), all vehicles; SUMO counts the controlled ones
     too (at emergencyDecel, where the plugin caps the model's braking). Measured at seed 1
-    (plugin / IDM): grid_priority 0 / 0, grid_rbl 3 / 20, roundabout 0 / 0, zipper 0 / 1,
-    arterial 1 / 3, city 3 / 0 (`_EB`). Margin 0."""
+    (plugin / IDM): grid_priority 0 / 0, grid_rbl 0 / 20, roundabout 0 / 0, zipper 0 / 1,
+    arterial 0 / 3, city 3 / 0 (`_EB`). Margin 0."""
     mine = compare.outcome(runs(name, "plugin"))["emergency_brakings"]
     idm = compare.outcome(runs(name, "idm"))["emergency_brakings"]
     assert mine <= idm, (mine, idm)
@@ -238,8 +239,8 @@ FLOWING = tuple(n for n in ALL if n != "zipper")
 
 @pytest.mark.parametrize("name", scenarios(FLOWING))
 def test_arrivals_are_no_fewer_than_sumos_idm(runs, name):
-    """Nothing jams or is held back: at seed 1 the plugin delivered 110 (arterial) to 168
-    (roundabout) vehicles, +3 % to +26 % against SUMO's IDM."""
+    """Nothing jams or is held back: at seed 1 the plugin delivered 109 (arterial) to 169
+    (roundabout) vehicles, +3 % to +23 % against SUMO's IDM."""
     mine = compare.arrivals(runs(name, "plugin"))
     idm = compare.arrivals(runs(name, "idm"))
     assert mine >= (1.0 - ARRIVALS_TOL) * idm, (mine, idm)
@@ -248,8 +249,8 @@ def test_arrivals_are_no_fewer_than_sumos_idm(runs, name):
 @pytest.mark.parametrize("name", scenarios(FLOWING, marks={
     "grid_priority": [_MORE], "grid_rbl": [_MORE]}))  # fmt: skip
 def test_arrivals_are_within_a_few_percent_of_sumos_idm(runs, name):
-    """Seed 1: roundabout 168 / 162 (+3.7 %), arterial 110 / 105 (+4.8 %), city 155 / 150
-    (+3.3 %; 166 before controlled vehicles yielded to those that must leave their lane)."""
+    """Seed 1: roundabout 169 / 162 (+4.3 %), arterial 109 / 105 (+3.8 %), city 154 / 150
+    (+2.7 %; 166 before controlled vehicles yielded to those that must leave their lane)."""
     mine = compare.arrivals(runs(name, "plugin"))
     idm = compare.arrivals(runs(name, "idm"))
     assert abs(mine - idm) <= ARRIVALS_TOL * idm, (mine, idm)
@@ -698,6 +699,57 @@ def test_a_cut_in_to_zero_gap_brakes_at_emergency_decel_and_the_run_goes_on(citi
     for v, v_next in reactions:
         assert v_next == pytest.approx(max(v - emergency * DT, 0.0), abs=1e-9), (v, v_next)
     assert counts.collisions >= 1  # SUMO saw the overlap (and, with 'warn', left it)
+
+
+@pytest.mark.parametrize("faster", [True, False], ids=["faster", "slower"])
+def test_a_car_cut_in_close_in_front_is_braked_for_at_decel_only_while_it_draws_away(
+    cities, tmp_path, faster
+):
+    """Mid-run a bus (SUMO drives it at a constant speed) is put 2 m in front of a controlled
+    car, 1 m/s faster or 2 m/s slower than it. Eq. (4) at 2 m asks for more than the car's
+    decel in both cases. Behind the faster bus, whose gap grows, the car brakes at
+    decel and the relief is counted (constraints.relieve_cut_ins); behind the slower one
+    the model's own braking holds, up to emergencyDecel, with no relief for it."""
+    import libsumo
+
+    from sumo_iidm.plugin import Plugin
+    from sumo_iidm.sumo.tools import sumo_binary
+
+    city = cities("zipper")
+    res = sumocfg.resolve(sumocfg.Request(str(city.config), tmp_path, seed=SEED, end=80.0,
+                                          mapping={"private": Choice("2d-iidm")}))  # fmt: skip
+    libsumo.start([sumo_binary(False), "-c", str(res.config), "--no-warnings", "true"])
+    try:
+        plugin = Plugin(libsumo, seed=SEED, vtypes={"private": "2d-iidm"})
+        V = libsumo.vehicle
+        while libsumo.simulation.getTime() < 60.0:
+            libsumo.simulationStep()
+            plugin.step()
+        car = next(v for v in plugin.V.ids if V.getLaneID(v) == "in_0" and V.getSpeed(v) > 5.0
+                   and 100.0 < V.getLanePosition(v) < 300.0)  # fmt: skip
+        libsumo.route.add("cut_in", ["in", "out"])
+        V.add("cutter", "cut_in", typeID=citynets.BUS, departLane="1", departPos="0")
+        libsumo.simulationStep()
+        plugin.step()
+        V.setSpeedMode("cutter", 0)
+        V.setSpeed("cutter", V.getSpeed(car) + (1.0 if faster else -2.0))
+        V.moveTo("cutter", "in_0", V.getLanePosition(car) + 2.0 + V.getLength("cutter"))
+        before = plugin.counts.cut_in_relief
+        decel = V.getDecel(car)
+        speeds = []
+        for _ in range(20):
+            libsumo.simulationStep()
+            plugin.step()
+            speeds.append(V.getSpeed(car))
+        relief = plugin.counts.cut_in_relief - before
+        plugin.detach()
+    finally:
+        libsumo.close()
+    braking = -np.diff(speeds).min() / DT
+    if faster:
+        assert relief >= 1 and braking <= decel + 1e-6, (relief, braking, decel)
+    else:
+        assert braking > decel + 1.0, (relief, braking, decel)
 
 
 # ---- penetration shares ------------------------------------------------------------------------------

@@ -49,6 +49,7 @@ class Counts:
     emergency_brakings_applied: int = 0  # controlled vehicle-steps beyond emergencyDecel
     zero_gap_reactions: int = 0  # controlled vehicle-steps with a gap <= 0
     braking_capped: int = 0  # ... in which the model asked for more than emergencyDecel
+    cut_in_relief: int = 0  # ... braking at decel behind a new leader that is not closing in
     virtual_leader_steps: int = 0  # a light, stop or lane end was the binding obstacle
     limit_braking_steps: int = 0  # braking for a lower speed limit ahead
     yield_steps: int = 0  # slowing down to let a merger in
@@ -79,6 +80,7 @@ class Counts:
             "teleports": {"all": self.teleports, "controlled": self.controlled_teleports},
             "emergency_brakings_applied": self.emergency_brakings_applied,
             "zero_gap_reactions": self.zero_gap_reactions,
+            "cut_in_relief": self.cut_in_relief,
             "braking_capped": self.braking_capped,
             "virtual_leader_steps": self.virtual_leader_steps,
             "limit_braking_steps": self.limit_braking_steps,
@@ -184,9 +186,9 @@ def cut_in(prev_leader: str, prev_gap: float, leader: str, gap: float, kept_lane
     )
 
 
-def cut_ins(counts: Counts, V, r, moved: set, lane_of, lookahead: float) -> None:
+def cut_ins(counts: Counts, V, r, moved: set, lane_of, lookahead: float) -> np.ndarray:
     """Record the step's cut-ins (`cut_in`) as (gap, own speed, speed difference), and
-    remember the step's leaders and gaps."""
+    remember the step's leaders and gaps. Returns who has a new leader this step."""
     seen = V["gap_seen"]
     # Only a new, closer leader can be one: filtered for all vehicles at once.
     new = (r.leaders != np.array(V.leaders, dtype=object)) & (r.leaders != "")
@@ -197,6 +199,7 @@ def cut_ins(counts: Counts, V, r, moved: set, lane_of, lookahead: float) -> None
             counts.cut_ins.append((float(r.d[i]), float(r.v[i]), float(r.dv[i])))
     seen[:] = r.d
     V.leaders[:] = r.leaders
+    return new
 
 
 def applied(counts: Counts, api, V, r, last, step: int, dt: float) -> None:

@@ -4,6 +4,7 @@
   lights;
 - `limits_ahead`: braking at the model's b for a lower speed limit ahead;
 - `above_limit`: braking at b for a limit lowered under the vehicle;
+- `relieve_cut_ins`: braking at decel behind a new leader that is not closing in;
 - `cap_braking`: no vehicle brakes harder than its vType's emergencyDecel;
 - `speed_modes`: SAFE near links with foes, FREE elsewhere (controller.py says why).
 
@@ -138,6 +139,26 @@ def above_limit(V, v, d, dv, v_max, a, v_next, accelerations, dt: float) -> np.n
     a[idx] = want
     v_next[idx] = np.maximum(v[idx] + want * dt, 0.0)
     return eased
+
+
+def relieve_cut_ins(V, fresh, virtual, v, d, dv, a, v_next, dt: float) -> int:
+    """Behind a new leader that is not closing in (its speed at least the own) no vehicle
+    brakes harder than its vType's decel. SUMO's lane changer accepts a gap in front of a
+    vehicle that is braking anyway by its braking alone, without tau (`getSecureGap`): a
+    yielding 2D-IIDM driver was cut in front of at 2 m, where eq. (4) asks for -73 m/s^2
+    while the gap grows. Such a driver brakes at decel (as SUMO's own models do), and the
+    model's braking holds again once that leader closes in. `fresh`: the vehicles whose
+    real leader is new since the model last asked for no more than decel (cleared here).
+    In place; returns the count of vehicles relieved."""
+    decel = V["decel"]
+    fresh &= ~virtual & (d > 0.0)
+    fresh[a >= -decel] = False
+    hit = fresh & (dv >= 0.0)
+    if not hit.any():
+        return 0
+    a[hit] = -decel[hit]
+    v_next[hit] = np.maximum(v[hit] - decel[hit] * dt, 0.0)
+    return int(np.count_nonzero(hit))
 
 
 def cap_braking(V, v, a, v_next, overlap, rubberneck, dt: float) -> int:

@@ -287,7 +287,8 @@ class Plugin(StepListener):
         edge = self._edge_of
         c.lane_changes += sum(1 for i in moved
                               if V.lanes[i] and edge(V.lanes[i]) == edge(r.lanes[i]))  # fmt: skip
-        accounting.cut_ins(c, V, r, set(moved), self._fn["lane"], self.lookahead)
+        fresh = V["fresh"]
+        fresh |= accounting.cut_ins(c, V, r, set(moved), self._fn["lane"], self.lookahead)
         for i in moved:
             self.ahead.refresh(V, i, r.lanes[i], float(r.pos[i]), float(V["v_cap"][i]),
                                float(V["speed_factor"][i]), float(V["b"][i]))  # fmt: skip
@@ -324,6 +325,8 @@ class Plugin(StepListener):
         if self.cooperate:
             for i, m in self._yields(v, d, v_max, a, v_next, r.pos):
                 yielded[i] = m
+        c.cut_in_relief += constraints.relieve_cut_ins(V, fresh, virtual, v, d, dv, a, v_next,
+                                                       self.dt)  # fmt: skip
         c.zero_gap_reactions += int(overlap.sum())
         c.braking_capped += constraints.cap_braking(V, v, a, v_next, overlap, rubberneck,
                                                     self.dt)  # fmt: skip

@@ -41,6 +41,7 @@ FIELDS = {
     "limit_lane": (np.int64, -1),  # that lane, as an index into Ahead.lanes
     "limit_brake": (np.bool_, False),  # braking for it (constraints.limits_ahead)
     "gap_seen": (np.float64, np.inf),  # the real leader's gap read last step, m
+    "fresh": (np.bool_, False),  # its leader is new, and no braking beyond decel asked yet
     "speed_factor": (np.float64, 1.0),  # SUMO's speedFactor: lane limits count times this
     "allowed": (np.float64, np.nan),  # SUMO's allowed speed, read with the lane (sense.py)
     "v_cap": (np.float64, np.inf),  # min(the vehicle's maxSpeed, the model's v_max), m/s
