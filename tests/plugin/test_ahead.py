@@ -189,4 +189,3 @@ def test_above_the_limit_a_free_vehicle_brakes_at_b_and_a_close_leader_still_bra
     assert a[0] == pytest.approx(-P.b) and v_next[0] == pytest.approx(20.0 - 0.1 * P.b)
     assert a[1] == pytest.approx(max(acc(np.array([1]), v, d, dv, v_max)[0], leader_only))
     assert a[1] < -P.b and v_next[2] == pytest.approx(8.0 + 0.1 * a[2])
-

@@ -632,6 +632,32 @@ def test_the_30_zone_is_reached_at_its_limit_braking_at_b(traces):
 # ---- a cut-in to a gap of 0 m ----------------------------------------------------------------------
 
 
+def _bus_beside_a_car(cities, tmp_path, end: float, *options):
+    """The zipper under the plugin to 60 s, a controlled car on `in_0` at over 5 m/s, and a
+    bus (SUMO drives it) just inserted on `in_1`: (plugin, car). SUMO stays started."""
+    import libsumo
+
+    from sumo_iidm.plugin import Plugin
+    from sumo_iidm.sumo.tools import sumo_binary
+
+    city = cities("zipper")
+    res = sumocfg.resolve(sumocfg.Request(str(city.config), tmp_path, seed=SEED, end=end,
+                                          mapping={"private": Choice("2d-iidm")}))  # fmt: skip
+    libsumo.start([sumo_binary(False), "-c", str(res.config), "--no-warnings", "true", *options])
+    plugin = Plugin(libsumo, seed=SEED, vtypes={"private": "2d-iidm"})
+    V = libsumo.vehicle
+    while libsumo.simulation.getTime() < 60.0:
+        libsumo.simulationStep()
+        plugin.step()
+    car = next(v for v in plugin.V.ids if V.getLaneID(v) == "in_0" and V.getSpeed(v) > 5.0
+               and 100.0 < V.getLanePosition(v) < 300.0)  # fmt: skip
+    libsumo.route.add("cut_in", ["in", "out"])
+    V.add("cutter", "cut_in", typeID=citynets.BUS, departLane="1", departPos="0")
+    libsumo.simulationStep()
+    plugin.step()
+    return plugin, car
+
+
 def test_a_cut_in_to_zero_gap_brakes_at_emergency_decel_and_the_run_goes_on(cities, tmp_path):
     """Mid-run a bus (SUMO drives it, 1 m/s slower than its follower) is put onto the lane of
     a controlled car with its rear exactly at the car's front bumper: after SUMO's next
@@ -643,26 +669,9 @@ def test_a_cut_in_to_zero_gap_brakes_at_emergency_decel_and_the_run_goes_on(citi
     cars behind it met overlaps too), 3 collisions seen by SUMO."""
     import libsumo
 
-    from sumo_iidm.plugin import Plugin
-    from sumo_iidm.sumo.tools import sumo_binary
-
-    city = cities("zipper")
-    res = sumocfg.resolve(sumocfg.Request(str(city.config), tmp_path, seed=SEED, end=120.0,
-                                          mapping={"private": Choice("2d-iidm")}))  # fmt: skip
-    libsumo.start([sumo_binary(False), "-c", str(res.config), "--no-warnings", "true",
-                   "--collision.action", "warn"])  # fmt: skip
     try:
-        plugin = Plugin(libsumo, seed=SEED, vtypes={"private": "2d-iidm"})
+        plugin, car = _bus_beside_a_car(cities, tmp_path, 120.0, "--collision.action", "warn")
         V = libsumo.vehicle
-        while libsumo.simulation.getTime() < 60.0:
-            libsumo.simulationStep()
-            plugin.step()
-        car = next(v for v in plugin.V.ids if V.getLaneID(v) == "in_0" and V.getSpeed(v) > 5.0
-                   and 100.0 < V.getLanePosition(v) < 300.0)  # fmt: skip
-        libsumo.route.add("cut_in", ["in", "out"])
-        V.add("cutter", "cut_in", typeID=citynets.BUS, departLane="1", departPos="0")
-        libsumo.simulationStep()
-        plugin.step()
         assert "cutter" not in plugin.V  # a bus: SUMO's own model drives it
         V.setSpeedMode("cutter", 0)
         V.setSpeed("cutter", max(V.getSpeed(car) - 1.0, 0.0))
@@ -712,25 +721,9 @@ def test_a_car_cut_in_close_in_front_is_braked_for_at_decel_only_while_it_draws_
     the model's own braking holds, up to emergencyDecel, with no relief for it."""
     import libsumo
 
-    from sumo_iidm.plugin import Plugin
-    from sumo_iidm.sumo.tools import sumo_binary
-
-    city = cities("zipper")
-    res = sumocfg.resolve(sumocfg.Request(str(city.config), tmp_path, seed=SEED, end=80.0,
-                                          mapping={"private": Choice("2d-iidm")}))  # fmt: skip
-    libsumo.start([sumo_binary(False), "-c", str(res.config), "--no-warnings", "true"])
     try:
-        plugin = Plugin(libsumo, seed=SEED, vtypes={"private": "2d-iidm"})
+        plugin, car = _bus_beside_a_car(cities, tmp_path, 80.0)
         V = libsumo.vehicle
-        while libsumo.simulation.getTime() < 60.0:
-            libsumo.simulationStep()
-            plugin.step()
-        car = next(v for v in plugin.V.ids if V.getLaneID(v) == "in_0" and V.getSpeed(v) > 5.0
-                   and 100.0 < V.getLanePosition(v) < 300.0)  # fmt: skip
-        libsumo.route.add("cut_in", ["in", "out"])
-        V.add("cutter", "cut_in", typeID=citynets.BUS, departLane="1", departPos="0")
-        libsumo.simulationStep()
-        plugin.step()
         V.setSpeedMode("cutter", 0)
         V.setSpeed("cutter", V.getSpeed(car) + (1.0 if faster else -2.0))
         V.moveTo("cutter", "in_0", V.getLanePosition(car) + 2.0 + V.getLength("cutter"))
