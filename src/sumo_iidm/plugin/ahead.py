@@ -175,7 +175,10 @@ class Ahead:
         st["lane_code"][i] = self.code(lane)
 
     def _max_speed(self, lane: str) -> float:
-        out = self._speed[lane] = self.api.lane.getMaxSpeed(lane)
+        # As the last read or check found it: `check` reads every watched lane once a second.
+        out = self._speed.get(lane)
+        if out is None:
+            out = self._speed[lane] = self.api.lane.getMaxSpeed(lane)
         return out
 
     def check(self, V: Vehicles) -> list[int]:
@@ -365,14 +368,19 @@ class Ahead:
         return out
 
     def lane_limits(self, V: Vehicles, near: np.ndarray) -> np.ndarray:
-        """The current max speed of each vehicle's limit lane (inf where none or not near)."""
+        """The max speed of each vehicle's limit lane (inf where none or not near), as the
+        last refresh or check read it (a change through TraCI is seen within 1 s)."""
         out = np.full(len(V), np.inf)
         lanes = V["limit_lane"]
         use = near & (lanes >= 0)
         if not use.any():
             return out
-        get = self.api.lane.getMaxSpeed
-        speeds = {k: get(self.lanes[k]) for k in np.unique(lanes[use]).tolist()}
+        known, get = self._speed, self.api.lane.getMaxSpeed
+        speeds = {}
+        for k in np.unique(lanes[use]).tolist():
+            ln = self.lanes[k]
+            s = known.get(ln)
+            speeds[k] = known.setdefault(ln, get(ln)) if s is None else s
         idx = np.flatnonzero(use)
         out[idx] = [speeds[k] for k in lanes[idx].tolist()]
         return out
