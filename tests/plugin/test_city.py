@@ -19,9 +19,9 @@ that says why (`_MORE`, `_EB` below):
 | roundabout    | 0 / 0      | 0 / 0     | 0 / 0              | 169 / 162 |
 | zipper        | 0 / 0      | 0 / 0     | 0 / 1              | 86 / 120  |
 | arterial      | 0 / 0      | 0 / 0     | 0 / 3              | 109 / 105 |
-| city          | 0 / 0      | 0 / 0     | 3 / 0              | 154 / 150 |
+| city          | 0 / 0      | 0 / 0     | 1 / 0              | 154 / 150 |
 
-Over seeds 1-5 (scratch; sums, plugin / IDM): emergency brakings city 9 / 5, zipper 2 / 3,
+Over seeds 1-5 (scratch; sums, plugin / IDM): emergency brakings city 2 / 5, zipper 2 / 3,
 arterial 0 / 12, grid_rbl 2 / 58; collisions: the city's 1 at seed 3 (a junction, SAFE mode,
 SUMO's junction model let a bus and a controlled car in together; IDM none), none elsewhere.
 The zipper breaks down at seed 1 only (its own test below).
@@ -187,14 +187,11 @@ _MORE = pytest.mark.xfail(strict=True, reason=(
     "limitations): a decision left open"))  # fmt: skip
 
 _EB = pytest.mark.xfail(strict=True, reason=(
-    "in the small random city SUMO counts 3 emergency brakings of the plugin's vehicles at "
-    "seed 1, IDM's none (seeds 1-5: 9 against 5). car64 (t = 122.5 s) and car86 (139.0 s): "
-    "each yielded to a slower controlled car that had to leave its lane (merging.STRATEGIC_M) "
-    "and that SUMO's lane changer put 7 m in front of it the step it began to signal (SUMO "
-    "accepts a gap in front of a braking vehicle by its braking alone); the leader is slower, "
-    "so the model's braking holds. car168 (273.9 s) on a junction's internal lane. Braking at "
-    "decel behind new leaders that draw away (constraints.relieve_cut_ins) took seed 1 from 6 "
-    "to 3"))  # fmt: skip
+    "in the small random city SUMO counts 1 emergency braking of the plugin's vehicles at "
+    "seed 1, IDM's none: car168 at t = 273.9 s on junction 207's internal lane :207_2_0. Over "
+    "seeds 1-5 the plugin has 2, IDM 5. Before yields braked at most b (merging.yield_to) "
+    "seed 1 had 3: SUMO's lane changer put slower cars 7 m in front of cars yielding at "
+    "decel, judging the gap in front of a braking vehicle by its braking alone"))  # fmt: skip
 
 
 # ---- safety against SUMO's IDM ---------------------------------------------------------------------
@@ -221,7 +218,7 @@ def test_no_more_emergency_brakings_than_sumos_idm(runs, name):
     """SUMO's own count (statistic-output), all vehicles; SUMO counts the controlled ones
     too (at emergencyDecel, where the plugin caps the model's braking). Measured at seed 1
     (plugin / IDM): grid_priority 0 / 0, grid_rbl 0 / 20, roundabout 0 / 0, zipper 0 / 1,
-    arterial 0 / 3, city 3 / 0 (`_EB`). Margin 0."""
+    arterial 0 / 3, city 1 / 0 (`_EB`). Margin 0."""
     mine = compare.outcome(runs(name, "plugin"))["emergency_brakings"]
     idm = compare.outcome(runs(name, "idm"))["emergency_brakings"]
     assert mine <= idm, (mine, idm)

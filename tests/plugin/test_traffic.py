@@ -3,6 +3,7 @@
 import subprocess
 
 import numpy as np
+import pytest
 
 from sumo_iidm.plugin import sumocfg
 from sumo_iidm.sumo import nets
@@ -227,3 +228,36 @@ def test_a_vehicle_that_must_leave_its_lane_is_let_in_by_the_controlled_stream(
     assert counts.yield_steps > 300 and counts.collisions == 0
     arrived, teleports, counts = _turners(tmp_path / "off", sumo_simulation, False)
     assert arrived["turn"] <= 5 and teleports >= 3, (arrived, teleports)
+
+
+def test_a_yield_brakes_no_harder_than_the_models_b_even_where_decel_allows_more():
+    """merging.yield_to with a standing merger 12 m ahead of a follower at 15 m/s: the model
+    behind it would brake far beyond decel (4.5 m/s^2, SUMO's default cars); the yield is
+    reached at b (1.5 m/s^2), not at decel, because SUMO's lane changer judges the gap in
+    front of a braking vehicle by that braking alone (a yield at decel let slower mergers in
+    7 m in front). The follower's own faster plan is left where it is slower already."""
+    from sumo_iidm.models import module, parameters
+    from sumo_iidm.plugin.merging import Merger, yield_to
+    from sumo_iidm.plugin.vehicles import Vehicles
+
+    P = parameters("2d-iidm", {}).kernel()
+    accelerations = module("2d-iidm").accelerations
+    V = Vehicles()
+    for vid in ("f", "g"):
+        V.add(vid, b=P.b, decel=4.5, d0=P.d0, min_gap=1.0, T=1.2)
+    v = np.array([15.0, 15.0])
+    d = np.array([np.inf, np.inf])
+    v_max = np.full(2, P.v_max)
+
+    def acc(idx, v_, d_, dv_, vmax_):
+        return accelerations(v_[idx], d_[idx], dv_[idx], V["T"][idx], vmax_[idx], P)
+
+    a = np.array([0.5, -3.0])
+    v_next = v + a * 0.1
+    v_next[1] = 0.0  # already stopping on its own plan: the yield must not raise it
+    mergers = {"f": Merger("m", 12.0, 5.0), "g": Merger("m2", 12.0, 5.0)}
+    out = yield_to(mergers, V, v, d, v_max, a, v_next, acc, lambda m: 0.0, 0.1)
+    assert acc(np.array([0]), v, np.array([11.0, 11.0]), -v, v_max)[0] < -4.5
+    assert out == [(0, "m")]
+    assert a[0] == pytest.approx(-P.b) and v_next[0] == pytest.approx(15.0 - 0.1 * P.b)
+    assert v_next[1] == 0.0

@@ -13,7 +13,11 @@ lane end until SUMO teleported it (a spider network with lights and priority jun
 seeds: 4-5 "wrong lane" and "yield" teleports per run, SUMO's IDM 0-1). Its
 follower on the adjacent lane, if controlled, and if the merger fits between it and its own
 leader, drives at most the speed the model would drive behind the merger, reached braking
-at most with the vType's decel (`yield_to`).
+at most with the model's b (`yield_to`). Not harder: SUMO's lane changer judges the gap in
+front of a vehicle that is braking by that braking alone (`getSecureGap`), and yields at the
+vType's decel (4.5 m/s^2) let slower mergers in 7 m in front of the yielding car, which then
+braked at emergencyDecel (small random city, seeds 1-5: 9 of SUMO's emergency brakings at
+decel, 2 at b; IDM 5).
 """
 
 from typing import NamedTuple
@@ -110,7 +114,7 @@ def yield_to(mergers: dict[str, Merger], V: Vehicles, v, d, v_max, a, v_next, ac
     dv_m = np.zeros(n)
     d_m[idx] = gap - V["min_gap"][idx]
     dv_m[idx] = np.array([speed(m.vehicle) for m in ahead]) - v[idx]
-    a_m = np.maximum(accelerations(idx, v, d_m, dv_m, v_max), -V["decel"][idx])
+    a_m = np.maximum(accelerations(idx, v, d_m, dv_m, v_max), -V["b"][idx])
     v_m = np.maximum(v[idx] + a_m * dt, 0.0)
     use = v_m < v_next[idx]
     pick = idx[use]
