@@ -375,12 +375,7 @@ class Ahead:
         use = near & (lanes >= 0)
         if not use.any():
             return out
-        known, get = self._speed, self.api.lane.getMaxSpeed
-        speeds = {}
-        for k in np.unique(lanes[use]).tolist():
-            ln = self.lanes[k]
-            s = known.get(ln)
-            speeds[k] = known.setdefault(ln, get(ln)) if s is None else s
+        speeds = {k: self._max_speed(self.lanes[k]) for k in np.unique(lanes[use]).tolist()}
         idx = np.flatnonzero(use)
         out[idx] = [speeds[k] for k in lanes[idx].tolist()]
         return out

@@ -44,8 +44,9 @@ Each step, for every controlled vehicle:
    time gaps;
 5. a lower speed limit ahead (a turn, a 30 km/h zone), or one lowered under the vehicle,
    is met braking at the model's b;
-   vehicles yield to mergers from ending lanes (merging.py); a gap of 0 m or less, where
-   the model's equations have no value, brakes with the vType's emergencyDecel;
+   vehicles yield to mergers (merging.py); behind a new leader that draws away (a cut-in)
+   no vehicle brakes harder than its vType's decel; a gap of 0 m or less, where the
+   model's equations have no value, brakes with the vType's emergencyDecel;
 6. the speed mode follows the junctions ahead, and the new speeds go to SUMO (`setSpeed`);
 7. what SUMO applied, collisions and cut-ins are counted (accounting.py).
 """
@@ -312,13 +313,13 @@ class Plugin(StepListener):
         # such a vehicle brakes with its emergencyDecel (cap_braking), after the time-gap
         # process ran.
         overlap = d <= 0.0
+        d_model = np.where(overlap, np.inf, d)
         a = np.empty(n)
         v_next = np.empty(n)
-        rubberneck = self._control(step, v, np.where(overlap, np.inf, d), dv, v_max, r, a,
-                                   v_next)  # fmt: skip
+        rubberneck = self._control(step, v, d_model, dv, v_max, r, a, v_next)
         constraints.ease_standing(V, v, r.pos, d, virtual, a_real, a, v_next, self.dt)
-        eased = constraints.above_limit(V, v, np.where(overlap, np.inf, d), dv, v_max, a,
-                                        v_next, self._accelerations, self.dt)  # fmt: skip
+        eased = constraints.above_limit(V, v, d_model, dv, v_max, a, v_next,
+                                        self._accelerations, self.dt)  # fmt: skip
         limited, limit_near = constraints.limits_ahead(V, self.ahead, r, a, v_next, self.dt)
         limited |= eased
         yielded = [""] * n

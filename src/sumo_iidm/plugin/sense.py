@@ -125,8 +125,10 @@ class Sensor:
 
     def read(self, V, recheck: bool = True) -> Readings:
         """Read the controlled vehicles `V` (vehicles.Vehicles): their speeds, lanes and
-        leaders; their allowed speeds where their lane changed, every one's if `recheck`. Uses their minGap (getLeader's gap excludes the follower's), their lengths,
-        their lanes' numbers and paths as read when they entered their lanes (ahead.py)."""
+        leaders, and their allowed speeds where their lane changed (every one's if
+        `recheck`). Uses their minGap (getLeader's gap excludes the follower's), their
+        lengths, their lanes' numbers and paths as read when they entered their lanes
+        (ahead.py)."""
         fn = self.fn
         ids = V.ids
         n = len(ids)
