@@ -145,9 +145,9 @@ def relieve_cut_ins(V, fresh, virtual, v, d, dv, a, v_next, dt: float) -> int:
     """Behind a new leader that is not closing in (its speed at least the own) no vehicle
     brakes harder than its vType's decel. SUMO's lane changer accepts a gap in front of a
     vehicle that is braking anyway by its braking alone, without tau (`getSecureGap`): a
-    yielding 2D-IIDM driver was cut in front of at 2 m, where eq. (4) asks for -73 m/s^2
-    while the gap grows. Such a driver brakes at decel (as SUMO's own models do), and the
-    model's braking holds again once that leader closes in. `fresh`: the vehicles whose
+    yielding 2D-IIDM driver was cut in front of at 2.2 m, where eq. (4) asks for about
+    -14 m/s^2 while the gap grows. Such a driver brakes at decel (as SUMO's own models do),
+    and the model's braking holds again once that leader closes in. `fresh`: the vehicles whose
     real leader is new since the model last asked for no more than decel (cleared here).
     In place; returns the count of vehicles relieved."""
     decel = V["decel"]
