@@ -14,15 +14,15 @@ that says why (`_MORE`, `_EB` below):
 
 | scenario      | collisions | teleports | emergency brakings | arrivals  |
 |---------------|------------|-----------|--------------------|-----------|
-| grid_priority | 0 / 0      | 0 / 0     | 0 / 0              | 163 / 144 |
-| grid_rbl      | 0 / 0      | 0 / 0     | 0 / 20             | 153 / 124 |
-| roundabout    | 0 / 0      | 0 / 0     | 0 / 0              | 169 / 162 |
+| grid_priority | 0 / 0      | 0 / 0     | 0 / 0              | 162 / 144 |
+| grid_rbl      | 0 / 0      | 0 / 0     | 0 / 20             | 156 / 124 |
+| roundabout    | 0 / 0      | 0 / 0     | 0 / 0              | 163 / 162 |
 | zipper        | 0 / 0      | 0 / 0     | 0 / 1              | 86 / 120  |
-| arterial      | 0 / 0      | 0 / 0     | 0 / 3              | 109 / 105 |
+| arterial      | 0 / 0      | 0 / 0     | 0 / 3              | 106 / 105 |
 | city          | 0 / 0      | 0 / 0     | 1 / 0              | 154 / 150 |
 
 Over seeds 1-5 (scratch; sums, plugin / IDM): emergency brakings city 2 / 5, zipper 2 / 3,
-arterial 0 / 12, grid_rbl 2 / 58; collisions: the city's 1 at seed 3 (a junction, SAFE mode,
+arterial 0 / 12, grid_rbl 1 / 58; collisions: the city's 1 at seed 3 (a junction, SAFE mode,
 SUMO's junction model let a bus and a controlled car in together; IDM none), none elsewhere.
 The zipper breaks down at seed 1 only (its own test below).
 """
@@ -177,7 +177,7 @@ def test_a_bad_scenario_request_names_the_problem(tmp_path, bad, words):
 # What does not hold, and why (strict: a change that makes one hold must update it).
 _MORE = pytest.mark.xfail(strict=True, reason=(
     "at unsignalised junctions the plugin delivers more than SUMO's IDM with the mapped "
-    "parameters (seeds 1-5, sums: grid_priority 786 against 706, grid_rbl 751 against 633). "
+    "parameters (seeds 1-5, sums: grid_priority 789 against 706, grid_rbl 752 against 633). "
     "It is the coupling's, not 2D-IIDM's: the package's IDM at the same parameters through "
     "the plugin delivers 786 and 760 (test_the_arrivals_above_sumos_idm_are_the_couplings_"
     "not_the_models). Part is the decel SUMO plans junction stops with (the members' 4.5 "
@@ -246,7 +246,7 @@ def test_arrivals_are_no_fewer_than_sumos_idm(runs, name):
 @pytest.mark.parametrize("name", scenarios(FLOWING, marks={
     "grid_priority": [_MORE], "grid_rbl": [_MORE]}))  # fmt: skip
 def test_arrivals_are_within_a_few_percent_of_sumos_idm(runs, name):
-    """Seed 1: roundabout 169 / 162 (+4.3 %), arterial 109 / 105 (+3.8 %), city 154 / 150
+    """Seed 1: roundabout 163 / 162 (+0.6 %), arterial 106 / 105 (+1.0 %), city 154 / 150
     (+2.7 %; 166 before controlled vehicles yielded to those that must leave their lane)."""
     mine = compare.arrivals(runs(name, "plugin"))
     idm = compare.arrivals(runs(name, "idm"))
@@ -259,8 +259,8 @@ def test_the_arrivals_above_sumos_idm_are_the_couplings_not_the_models(runs, nam
     drives: the package's own IDM at SUMO's mapped IDM's parameters (T = tau = 1.2 s)
     through the plugin delivers within 5 % of 2D-IIDM through it, and more than 5 % above
     SUMO's IDM. Seeds 1-5, summed (2D-IIDM / the plugin's IDM / SUMO's IDM):
-    grid_priority 786 / 786 / 706, grid_rbl 751 / 760 / 633; seed 1: 163 / 164 / 144 and
-    153 / 153 / 124."""
+    grid_priority 789 / 786 / 706, grid_rbl 752 / 760 / 633; seed 1: 162 / 164 / 144 and
+    156 / 151 / 124."""
     mine = compare.arrivals(runs(name, "plugin"))
     same = compare.arrivals(runs(name, "plugin_idm"))
     idm = compare.arrivals(runs(name, "idm"))

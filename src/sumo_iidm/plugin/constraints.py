@@ -14,6 +14,7 @@
 import numpy as np
 
 from .ahead import RED_CODE, YELLOW_CODE
+from .vtype_settings import headway_free, headway_safe
 
 FREE_MODE = 32  # every SUMO check off: the commanded speed is applied exactly
 SAFE_MODE = 25  # bits 0, 3, 4: SUMO's safe speed, right of way, braking at red lights
@@ -190,13 +191,12 @@ def speed_modes(api, V, r, right_of_way: str) -> np.ndarray:
         v = r.v
         reach = v * v / (2.0 * V["decel"]) + v * SAFE_S + SAFE_M
         want = V["in_conflict"] | (V["conflict_at"] - r.pos <= reach)
-    mode, set_tau = api.vehicle.setSpeedMode, api.vehicle.setTau
-    ids, groups, which = V.ids, V.groups, V["group"]
+    mode, ids = api.vehicle.setSpeedMode, V.ids
     for i in np.flatnonzero(want != safe).tolist():
-        g = groups[which[i]]
         mode(ids[i], SAFE_MODE if want[i] else FREE_MODE)
-        set_tau(ids[i], g.tau_safe if want[i] else g.tau_free)
+        (headway_safe if want[i] else headway_free)(api, V, i)
     safe[:] = want
     # A copy: the per-slot column moves rows when a vehicle leaves, and the next step's
     # accounting reads this step's modes by this step's order.
     return safe.copy()
+

@@ -184,6 +184,12 @@ class Plugin(StepListener):
                                     sense.junction_entries(api))  # fmt: skip
         self.ahead = Ahead(api, self.lookahead, self._sensor.code)
         self.setID(None)
+        # The vTypes a model drives wholly carry their vehicles' SUMO settings from now on
+        # (vtype_settings.carry), so that SUMO's insertion judges gaps with them too. '@' marks
+        # SUMO's copy of a vType for one vehicle.
+        for vtype in api.vehicletype.getIDList():
+            if "@" not in vtype:
+                self.members.group_of(vtype)
         # Vehicles already on the road are taken over and commanded before SUMO's next step.
         for vid in api.vehicle.getIDList():
             self.members.take(vid)

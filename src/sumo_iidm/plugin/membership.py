@@ -7,6 +7,7 @@ comes back with its state (its time gap T, its random-number key).
 """
 
 import warnings
+from typing import NamedTuple
 
 import numpy as np
 
@@ -15,13 +16,7 @@ from ..engine.step import stepper
 from .assign import Assignment, assign, chosen, declared_params
 from .constraints import FREE_MODE
 from .vehicles import Vehicles
-
-# SUMO registers a collision when a gap falls below the follower's minGap: with minGap = d0,
-# every undershoot of the model's standstill gap in a queue by a few cm counted as one
-# (measured in a city: 293 in 600 s, at 0.00-0.10 m below d0). Controlled vehicles get
-# minGap = d0 / 2: a collision is then a gap below 1 m (d0 = 2 m), which the model never
-# drives into on its own.
-MIN_GAP_FRACTION = 0.5
+from .vtype_settings import MIN_GAP_FRACTION, carry, headway_free, on_vehicle
 
 
 class Group:
@@ -59,6 +54,16 @@ class Group:
         self.tau_safe = float(min(drawn))
 
 
+class Entry(NamedTuple):
+    """How the vehicles of one vType are driven (Membership.group_of)."""
+
+    group: int  # index into Vehicles.groups
+    share: float  # the share of its vehicles the model drives (assign.Choice)
+    # Index into Vehicles.vtypes when the vType itself carries the controlled vehicles' SUMO
+    # settings (share 1: all its vehicles are controlled); -1: each vehicle carries them.
+    vtype: int
+
+
 class Membership:
     """The controlled vehicles `V` and the vTypes' assignments.
 
@@ -75,15 +80,15 @@ class Membership:
         self.dt = dt
         self.V = Vehicles()
         self.warnings: list[str] = []
-        self._types: dict[str, tuple[int, float] | None] = {}
+        self._types: dict[str, Entry | None] = {}
         self._paused: dict[str, dict] = {}  # stopped, parking or teleporting: their rows
 
     def warn(self, message: str) -> None:
         self.warnings.append(message)
         warnings.warn(message, stacklevel=3)
 
-    def group_of(self, vtype: str):
-        """(group index, share) of a vType, or None when no model drives it."""
+    def group_of(self, vtype: str) -> Entry | None:
+        """How a vType's vehicles are driven, or None when no model drives it."""
         if vtype in self._types:
             return self._types[vtype]
         choice = self.choices.get(vtype)
@@ -98,9 +103,11 @@ class Membership:
             if g is None:
                 g = len(groups)
                 groups.append(Group(a))
-            entry = (g, choice.share if choice is not None else 1.0)
+            share = choice.share if choice is not None else 1.0
             self.counts.per_vtype.setdefault(vtype, 0)
             self._check_vtype(vtype, a)
+            carried = carry(self.api, self.V, vtype, groups[g]) if share >= 1.0 else -1
+            entry = Entry(g, share, carried)
         self._types[vtype] = entry
         return entry
 
@@ -129,24 +136,20 @@ class Membership:
         vehicle = self.api.vehicle
         vtype = vehicle.getTypeID(vid)
         entry = self.group_of(vtype)
-        if entry is None or not chosen(self.seed, vid, entry[1]):
+        if entry is None or not chosen(self.seed, vid, entry.share):
             return
-        g, _share = entry
-        group = self.V.groups[g]
+        group = self.V.groups[entry.group]
         params = group.params
         key = np.uint64(rng.vehicle_key(np.uint64(self.seed), rng.id_hash(vid)))
         v0 = vehicle.getSpeed(vid)
-        min_gap = MIN_GAP_FRACTION * params.d0
-        vehicle.setMinGap(vid, min_gap)
-        vehicle.setTau(vid, group.tau_free)
-        # SUMO plans junction crossings (when it arrives at a link, when it has left it) with
-        # the vehicle's accel: the model's, so that foes are let go by what it will do.
-        vehicle.setAccel(vid, params.a_max)
+        if entry.vtype < 0:  # some of the vType's vehicles stay SUMO's
+            on_vehicle(self.api, vid, group)
         self.V.add(
-            vid, group=g, key=key,
+            vid, group=entry.group, key=key, vtype=entry.vtype,
             # The initial time gap as the reference engine draws it (engine/fleet.py).
             T=group.module.new_time_gap(v0, rng.draw(key, 0, rng.INIT), group.P),
-            min_gap=min_gap, d0=params.d0, b=params.b, decel=vehicle.getDecel(vid),
+            min_gap=MIN_GAP_FRACTION * params.d0, d0=params.d0, b=params.b,
+            decel=vehicle.getDecel(vid),
             emergency=vehicle.getEmergencyDecel(vid), speed_factor=vehicle.getSpeedFactor(vid),
             length=vehicle.getLength(vid), v_cap=min(vehicle.getMaxSpeed(vid), group.P.v_max),
         )  # fmt: skip
@@ -175,9 +178,9 @@ class Membership:
             self._paused[vid] = row
             return
         row.update(sent=np.nan, v_seen=np.nan, safe=False, was_virtual=False, easing=False)
-        self.V.add(vid, **row)
+        i = self.V.add(vid, **row)
         self.api.vehicle.setSpeedMode(vid, FREE_MODE)
-        self.api.vehicle.setTau(vid, self.V.groups[row["group"]].tau_free)
+        headway_free(self.api, self.V, i)
 
     def sync(self) -> None:
         """Departures enter control; arrivals leave; stops, parking and teleports pause it."""

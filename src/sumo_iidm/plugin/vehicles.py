@@ -45,6 +45,9 @@ FIELDS = {
     "speed_factor": (np.float64, 1.0),  # SUMO's speedFactor: lane limits count times this
     "allowed": (np.float64, np.nan),  # SUMO's allowed speed, read with the lane (sense.py)
     "v_cap": (np.float64, np.inf),  # min(the vehicle's maxSpeed, the model's v_max), m/s
+    # Its vType as an index into Vehicles.vtypes when that vType carries the controlled
+    # vehicles' SUMO settings (membership.Membership.group_of); -1: the vehicle carries them.
+    "vtype": (np.int64, -1),
 }
 
 
@@ -70,6 +73,7 @@ class Vehicles:
         self.ids: list[str] = []
         self.slot: dict[str, int] = {}
         self.groups: list = []  # membership Groups, indexed by the `group` field
+        self.vtypes: list[str] = []  # vType ids, indexed by the `vtype` field
         for name in LISTS:
             setattr(self, name, [])
         self.state = {

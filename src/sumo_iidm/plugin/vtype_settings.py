@@ -1,0 +1,73 @@
+"""SUMO settings of the controlled vehicles: made on their vType, or on a vehicle's own copy.
+
+A setting made on one vehicle (`vehicle.setTau`, `setMinGap`, `setAccel`) gives it a copy of
+its vType of its own ("vtype@vehicle"), and SUMO's step over vehicles that each have one took
+1.3-1.45 times as long for the same instructions (callgrind and wall time, 5,000 vehicles on a
+motorway: 26-27 ms against 18-21 ms a step; the cache misses of 5,000 scattered type records).
+So a vType driven wholly by a model carries the settings (`carry`), and a vehicle has a copy
+only while SAFE mode needs its own tau (`headway_safe`, `headway_free`); a vType driven for a
+share keeps its values for SUMO's own vehicles, and each controlled one has a copy.
+
+Giving a vehicle a new type (its copy, or its vType back) makes SUMO map its speedFactor onto
+the new type's distribution, or draw it anew where that has no spread (SUMO 1.28,
+`MSBaseVehicle::replaceVehicleType`): a speedFactor from the route file or the user's TraCI
+would be lost, so each change keeps it (`speed_factor_kept`).
+"""
+
+from contextlib import contextmanager
+
+# SUMO registers a collision when a gap falls below the follower's minGap: with minGap = d0,
+# every undershoot of the model's standstill gap in a queue by a few cm counted as one
+# (measured in a city: 293 in 600 s, at 0.00-0.10 m below d0). Controlled vehicles get
+# minGap = d0 / 2: a collision is then a gap below 1 m (d0 = 2 m), which the model never
+# drives into on its own.
+MIN_GAP_FRACTION = 0.5
+
+
+@contextmanager
+def speed_factor_kept(vehicle, vid: str):
+    """Around settings that may give `vid` a new type: its speedFactor stays what it was."""
+    factor = vehicle.getSpeedFactor(vid)
+    yield
+    vehicle.setSpeedFactor(vid, factor)
+
+
+def settings(setter, target: str, group) -> None:
+    """The controlled vehicles' settings of membership.Group `group`, made through `setter`
+    (api.vehicletype for a vType, api.vehicle for one vehicle) on `target`."""
+    setter.setMinGap(target, MIN_GAP_FRACTION * group.params.d0)
+    setter.setTau(target, group.tau_free)
+    # SUMO plans junction crossings (when it arrives at a link, when it has left it) with
+    # the vehicle's accel: the model's, so that foes are let go by what it will do.
+    setter.setAccel(target, group.params.a_max)
+
+
+def carry(api, V, vtype: str, group) -> int:
+    """Make the settings on a wholly controlled vType; returns its index into V.vtypes."""
+    settings(api.vehicletype, vtype, group)
+    V.vtypes.append(vtype)
+    return len(V.vtypes) - 1
+
+
+def on_vehicle(api, vid: str, group) -> None:
+    """Make the settings on one vehicle (its vType is driven for a share only)."""
+    with speed_factor_kept(api.vehicle, vid):
+        settings(api.vehicle, vid, group)
+
+
+def headway_safe(api, V, i: int) -> None:
+    """The SAFE mode headway (membership.Group.tau_safe) for the vehicle in slot `i`."""
+    vid = V.ids[i]
+    with speed_factor_kept(api.vehicle, vid):
+        api.vehicle.setTau(vid, V.groups[V["group"][i]].tau_safe)
+
+
+def headway_free(api, V, i: int) -> None:
+    """The FREE mode headway (membership.Group.tau_free) for the vehicle in slot `i`: where
+    its vType carries it, by giving the vehicle its vType back."""
+    vehicle, vid, vtype = api.vehicle, V.ids[i], V["vtype"][i]
+    if vtype < 0:
+        vehicle.setTau(vid, V.groups[V["group"][i]].tau_free)
+    elif vehicle.getTypeID(vid) != V.vtypes[vtype]:
+        with speed_factor_kept(vehicle, vid):
+            vehicle.setType(vid, V.vtypes[vtype])

@@ -1,0 +1,107 @@
+"""Where the controlled vehicles' SUMO settings live: on their vType, or on each vehicle.
+
+A setting made on one vehicle (TraCI's vehicle.setTau, setMinGap, setAccel) gives it a copy of
+its vType of its own, and SUMO's step over 5,000 vehicles that each had one took 1.3-1.45
+times as long for the same instructions (README, benchmarks). So a vType that a model drives
+wholly carries the settings itself (`plugin.vtype_settings`); a vehicle gets a type of
+its own only while it is in SAFE mode near a junction (its tau there is the model's smallest
+time gap), and takes its vType back when it leaves. A vType driven for a share of its
+vehicles is left as it is, and each controlled vehicle carries its settings.
+
+The network: the priority grid of `citynets` (one-lane streets, priority junctions), whose
+junctions put vehicles into SAFE mode and out of it again.
+"""
+
+import pytest
+
+from sumo_iidm.plugin.vtype_settings import MIN_GAP_FRACTION
+from sumo_iidm.sumo import citynets
+
+pytestmark = pytest.mark.filterwarnings("ignore:vType .* minGap:UserWarning")
+
+USER_FACTOR = 1.17  # a speedFactor a user's own loop gives each departing vehicle
+
+
+@pytest.fixture(scope="module")
+def grid(tmp_path_factory):
+    return citynets.build("grid_priority", tmp_path_factory.mktemp("grid"), seed=1)
+
+
+def _args(city, end_s: float) -> list[str]:
+    return ["-c", str(city.config), "--step-length", "0.1", "--step-method.ballistic", "true",
+            "--collision.check-junctions", "true", "--seed", "1", "--end", repr(end_s)]  # fmt: skip
+
+
+def test_a_wholly_driven_vtype_carries_the_settings_and_only_safe_vehicles_get_own_types(
+    grid, sumo_simulation
+):
+    with sumo_simulation(_args(grid, 200.0), seed=1, vtypes={"private": "2d-iidm"}) as (
+        api, plugin,
+    ):  # fmt: skip
+        V, vehicle = plugin.V, api.vehicle
+        members = plugin.distributions["private"]
+        group = V.groups[0]
+        # No spread: a new type would then make SUMO draw each vehicle's speedFactor anew.
+        for m in members:
+            api.vehicletype.setSpeedDeviation(m, 0.0)
+        was_safe: dict[str, bool] = {}
+        safe_steps = back_to_free = free_checked = 0
+        while api.simulation.getMinExpectedNumber() > 0 and api.simulation.getTime() < 200.0:
+            api.simulationStep()
+            for vid in api.simulation.getDepartedIDList():
+                vehicle.setSpeedFactor(vid, USER_FACTOR)
+            plugin.step()
+            for i, vid in enumerate(V.ids):
+                safe = bool(V["safe"][i])
+                assert vehicle.getSpeedFactor(vid) == USER_FACTOR, vid
+                if safe:
+                    assert vehicle.getTau(vid) == group.tau_safe, vid
+                    safe_steps += 1
+                else:
+                    # its vType's own record, not a copy of it ("member@vehicle")
+                    assert vehicle.getTypeID(vid) in members, vid
+                    assert vehicle.getTau(vid) == group.tau_free, vid
+                    free_checked += 1
+                    back_to_free += was_safe.get(vid, False)
+                was_safe[vid] = safe
+        for m in members:
+            assert api.vehicletype.getTau(m) == group.tau_free
+            assert api.vehicletype.getMinGap(m) == MIN_GAP_FRACTION * group.params.d0
+            assert api.vehicletype.getAccel(m) == group.params.a_max
+    # The junctions did put vehicles into SAFE mode and let them out again.
+    assert safe_steps > 1000 and free_checked > 10000
+    assert back_to_free >= 20, back_to_free
+
+
+def test_a_vtype_driven_for_a_share_keeps_its_settings_for_sumos_own_vehicles(
+    grid, sumo_simulation
+):
+    with sumo_simulation(_args(grid, 150.0), seed=1, vtypes={"private": "2d-iidm:0.5"}) as (
+        api, plugin,
+    ):  # fmt: skip
+        V, vehicle, vtype = plugin.V, api.vehicle, api.vehicletype
+        members = plugin.distributions["private"]
+        # SUMO's default tau and minGap, each member's own accel (as citynets writes them)
+        original = {m[0]: (1.0, 2.5, m[2]) for m in citynets.PRIVATE_MEMBERS}
+        assert set(original) == set(members)
+        group = V.groups[0]
+        own = sumo = 0
+        while api.simulation.getTime() < 150.0:
+            plugin.step()
+            api.simulationStep()
+        for vid in vehicle.getIDList():
+            m = vehicle.getTypeID(vid).split("@")[0]
+            if m not in members:
+                continue  # a bus
+            if vid in V:
+                assert vehicle.getMinGap(vid) == MIN_GAP_FRACTION * group.params.d0
+                assert vehicle.getAccel(vid) == group.params.a_max
+                assert vehicle.getTau(vid) in (group.tau_free, group.tau_safe)
+                own += 1
+            else:
+                assert (vehicle.getTau(vid), vehicle.getMinGap(vid), vehicle.getAccel(vid)) \
+                    == original[m], vid  # fmt: skip
+                sumo += 1
+        for m in members:
+            assert (vtype.getTau(m), vtype.getMinGap(m), vtype.getAccel(m)) == original[m]
+    assert own >= 5 and sumo >= 5, (own, sumo)
