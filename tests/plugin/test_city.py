@@ -15,14 +15,14 @@ that says why (`_MORE`, `_EB` below):
 | scenario      | collisions | teleports | emergency brakings | arrivals  |
 |---------------|------------|-----------|--------------------|-----------|
 | grid_priority | 0 / 0      | 0 / 0     | 0 / 0              | 162 / 144 |
-| grid_rbl      | 0 / 0      | 0 / 0     | 0 / 20             | 156 / 124 |
+| grid_rbl      | 0 / 0      | 0 / 0     | 0 / 20             | 151 / 124 |
 | roundabout    | 0 / 0      | 0 / 0     | 0 / 0              | 163 / 162 |
-| zipper        | 0 / 0      | 0 / 0     | 0 / 1              | 86 / 120  |
+| zipper        | 0 / 0      | 0 / 0     | 0 / 1              | 89 / 120  |
 | arterial      | 0 / 0      | 0 / 0     | 0 / 3              | 106 / 105 |
 | city          | 0 / 0      | 0 / 0     | 1 / 0              | 154 / 150 |
 
-Over seeds 1-5 (scratch; sums, plugin / IDM): emergency brakings city 2 / 5, zipper 2 / 3,
-arterial 0 / 12, grid_rbl 1 / 58; collisions: the city's 1 at seed 3 (a junction, SAFE mode,
+Over seeds 1-5 (scratch; sums, plugin / IDM): emergency brakings city 1 / 5, zipper 2 / 3,
+arterial 0 / 12, grid_rbl 0 / 58; collisions: the city's 1 at seed 3 (a junction, SAFE mode,
 SUMO's junction model let a bus and a controlled car in together; IDM none), none elsewhere.
 The zipper breaks down at seed 1 only (its own test below).
 """
@@ -177,9 +177,9 @@ def test_a_bad_scenario_request_names_the_problem(tmp_path, bad, words):
 # What does not hold, and why (strict: a change that makes one hold must update it).
 _MORE = pytest.mark.xfail(strict=True, reason=(
     "at unsignalised junctions the plugin delivers more than SUMO's IDM with the mapped "
-    "parameters (seeds 1-5, sums: grid_priority 789 against 706, grid_rbl 752 against 633). "
+    "parameters (seeds 1-5, sums: grid_priority 789 against 706, grid_rbl 751 against 633). "
     "It is the coupling's, not 2D-IIDM's: the package's IDM at the same parameters through "
-    "the plugin delivers 786 and 760 (test_the_arrivals_above_sumos_idm_are_the_couplings_"
+    "the plugin delivers 786 and 757 (test_the_arrivals_above_sumos_idm_are_the_couplings_"
     "not_the_models). Part is the decel SUMO plans junction stops with (the members' 4.5 "
     "against the mapped 1.5: SUMO's IDM with 4.5 delivers 151-155 a seed on grid_priority); "
     "setting the controlled vehicles' decel to b closes most of it but doubles the small "
@@ -188,10 +188,11 @@ _MORE = pytest.mark.xfail(strict=True, reason=(
 
 _EB = pytest.mark.xfail(strict=True, reason=(
     "in the small random city SUMO counts 1 emergency braking of the plugin's vehicles at "
-    "seed 1, IDM's none: car168 at t = 273.9 s on junction 207's internal lane :207_2_0. Over "
-    "seeds 1-5 the plugin has 2, IDM 5. Before yields braked at most b (merging.yield_to) "
-    "seed 1 had 3: SUMO's lane changer put slower cars 7 m in front of cars yielding at "
-    "decel, judging the gap in front of a braking vehicle by its braking alone"))  # fmt: skip
+    "seed 1, IDM's none: car125 at t = 256.2 s, crawling at 1.2 m/s inside junction 33 "
+    "(:33_5_0) in SAFE mode, stopped by SUMO's own safe speed at 10.8 m/s^2 while the model "
+    "asked for +0.8. Over seeds 1-5 the plugin has 1, IDM 5. The one before (car168, "
+    "braking at emergencyDecel for a merging foe that getLeader reported in the step it "
+    "entered a junction) went with paths read before the leader search (test_sensing.py)"))  # fmt: skip
 
 
 # ---- safety against SUMO's IDM ---------------------------------------------------------------------
@@ -259,8 +260,8 @@ def test_the_arrivals_above_sumos_idm_are_the_couplings_not_the_models(runs, nam
     drives: the package's own IDM at SUMO's mapped IDM's parameters (T = tau = 1.2 s)
     through the plugin delivers within 5 % of 2D-IIDM through it, and more than 5 % above
     SUMO's IDM. Seeds 1-5, summed (2D-IIDM / the plugin's IDM / SUMO's IDM):
-    grid_priority 789 / 786 / 706, grid_rbl 752 / 760 / 633; seed 1: 162 / 164 / 144 and
-    156 / 151 / 124."""
+    grid_priority 789 / 786 / 706, grid_rbl 751 / 757 / 633; seed 1: 162 / 164 / 144 and
+    151 / 155 / 124."""
     mine = compare.arrivals(runs(name, "plugin"))
     same = compare.arrivals(runs(name, "plugin_idm"))
     idm = compare.arrivals(runs(name, "idm"))
@@ -274,7 +275,7 @@ def test_the_zipper_merge_breaks_down_under_2d_iidm_only_with_a_probability(tmp_
     every seed, while under 2D-IIDM the merge can break down into a queue that crawls
     through it at 1-3 m/s and discharges about 950 veh/h (a stochastic model's breakdown at
     a bottleneck, which a deterministic one at this demand does not show). Measured over
-    seeds 1-5 (plugin / IDM arrivals): 86/120, 120/119, 120/119, 120/119, 121/121. Asserted:
+    seeds 1-5 (plugin / IDM arrivals): 89/120, 120/119, 120/119, 120/119, 121/121. Asserted:
     IDM within 5 % of its own median in 5 of 5 seeds, the plugin within 5 % of IDM in at
     least 3 of 5 (measured 4: P(3 or more breakdowns) = 0.06 at the measured 1 in 5), and
     no seed where the plugin delivers more than 5 % above IDM."""

@@ -255,10 +255,23 @@ class Plugin(StepListener):
     def _read(self, recheck: bool) -> sense.Readings:
         V = self.V
         try:
-            return self._sensor.read(V, recheck)
+            return self._sensor.read(V, recheck, self._moved)
         except self._errors:
             self.members.drop_vanished()
-            return self._sensor.read(V, recheck)
+            return self._sensor.read(V, recheck, self._moved)
+
+    def _moved(self, moved: list, lanes: list, pos: np.ndarray) -> None:
+        """Vehicles on a new lane: count the lane changes, read what lies ahead."""
+        V, edge = self.V, self._edge_of
+        self.counts.lane_changes += sum(1 for i in moved
+                                        if V.lanes[i] and edge(V.lanes[i]) == edge(lanes[i]))  # fmt: skip
+        for i in moved:
+            self._refresh(i, lanes[i], pos[i])
+
+    def _refresh(self, i: int, lane: str, pos) -> None:
+        V = self.V
+        self.ahead.refresh(V, i, lane, float(pos), float(V["v_cap"][i]),
+                           float(V["speed_factor"][i]), float(V["b"][i]))  # fmt: skip
 
     # ---- each step --------------------------------------------------------------------------
 
@@ -284,21 +297,17 @@ class Plugin(StepListener):
         n = len(V)
         c = self.counts
         accounting.applied(c, self.api, V, r, self.last, step, self.dt)
-        # What lies ahead changes only with the lane: read it again where the lane changed,
-        # and where a limit ahead or the route changed under it (checked once a second).
-        moved = r.moved
+        # What lies ahead changes only with the lane: read again where the lane changed (in
+        # the read, `_moved`), and where a limit ahead or the route changed under it
+        # (checked once a second).
+        moved = set(r.moved)
         if recheck:
-            stale = self.ahead.check(V)
-            if stale:
-                moved = sorted(set(moved) | set(stale))
-        edge = self._edge_of
-        c.lane_changes += sum(1 for i in moved
-                              if V.lanes[i] and edge(V.lanes[i]) == edge(r.lanes[i]))  # fmt: skip
+            for i in self.ahead.check(V):
+                if i not in moved:
+                    self._refresh(i, r.lanes[i], r.pos[i])
+                    moved.add(i)
         fresh = V["fresh"]
-        fresh |= accounting.cut_ins(c, V, r, set(moved), self._fn["lane"], self.lookahead)
-        for i in moved:
-            self.ahead.refresh(V, i, r.lanes[i], float(r.pos[i]), float(V["v_cap"][i]),
-                               float(V["speed_factor"][i]), float(V["b"][i]))  # fmt: skip
+        fresh |= accounting.cut_ins(c, V, r, moved, self._fn["lane"], self.lookahead)
         v = r.v
         v_max = np.minimum(r.allowed, V["v_cap"])
         d, dv = r.d.copy(), r.dv.copy()

@@ -123,12 +123,16 @@ class Sensor:
             out[k] = c
         return out
 
-    def read(self, V, recheck: bool = True) -> Readings:
+    def read(self, V, recheck: bool = True, on_moved=None) -> Readings:
         """Read the controlled vehicles `V` (vehicles.Vehicles): their speeds, lanes and
         leaders, and their allowed speeds where their lane changed (every one's if
         `recheck`). Uses their minGap (getLeader's gap excludes the follower's), their
         lengths, their lanes' numbers and paths as read when they entered their lanes
-        (ahead.py)."""
+        (ahead.py). `on_moved(moved, lanes, pos)` is called before the leaders are
+        searched, with the slots whose lane changed, so that their paths are read first:
+        otherwise such a vehicle asked getLeader, which inside a junction also reports a foe
+        on a merging internal lane that the path ignores the step before and after (traced
+        in a city: one step's leader 2.7 m ahead, eq. (4) braking beyond emergencyDecel)."""
         fn = self.fn
         ids = V.ids
         n = len(ids)
@@ -151,6 +155,8 @@ class Sensor:
         dv = np.zeros(n)
         leaders = np.full(n, "", dtype=object)
         r = Readings(v, allowed, lanes, pos, leaders, d, dv, moved)
+        if on_moved is not None and moved:
+            on_moved(moved, lanes, pos)
         if not self.lane_lists:
             self._ask(range(n), ids, v, V["min_gap"], leaders, d, dv)
             return r
