@@ -199,4 +199,3 @@ def speed_modes(api, V, r, right_of_way: str) -> np.ndarray:
     # A copy: the per-slot column moves rows when a vehicle leaves, and the next step's
     # accounting reads this step's modes by this step's order.
     return safe.copy()
-
