@@ -16,7 +16,7 @@ from ..engine.step import stepper
 from .assign import Assignment, assign, chosen, declared_params
 from .constraints import FREE_MODE
 from .vehicles import Vehicles
-from .vtype_settings import MIN_GAP_FRACTION, carry, headway_free, on_vehicle
+from .vtype_settings import carry, headway_free, min_gap, on_vehicle
 
 
 class Group:
@@ -148,7 +148,7 @@ class Membership:
             vid, group=entry.group, key=key, vtype=entry.vtype,
             # The initial time gap as the reference engine draws it (engine/fleet.py).
             T=group.module.new_time_gap(v0, rng.draw(key, 0, rng.INIT), group.P),
-            min_gap=MIN_GAP_FRACTION * params.d0, d0=params.d0, b=params.b,
+            min_gap=min_gap(group), d0=params.d0, b=params.b,
             decel=vehicle.getDecel(vid),
             emergency=vehicle.getEmergencyDecel(vid), speed_factor=vehicle.getSpeedFactor(vid),
             length=vehicle.getLength(vid), v_cap=min(vehicle.getMaxSpeed(vid), group.P.v_max),

@@ -32,10 +32,15 @@ def speed_factor_kept(vehicle, vid: str):
     vehicle.setSpeedFactor(vid, factor)
 
 
+def min_gap(group) -> float:
+    """SUMO's minGap of a controlled vehicle of membership.Group `group`, m."""
+    return MIN_GAP_FRACTION * group.params.d0
+
+
 def settings(setter, target: str, group) -> None:
     """The controlled vehicles' settings of membership.Group `group`, made through `setter`
     (api.vehicletype for a vType, api.vehicle for one vehicle) on `target`."""
-    setter.setMinGap(target, MIN_GAP_FRACTION * group.params.d0)
+    setter.setMinGap(target, min_gap(group))
     setter.setTau(target, group.tau_free)
     # SUMO plans junction crossings (when it arrives at a link, when it has left it) with
     # the vehicle's accel: the model's, so that foes are let go by what it will do.
