@@ -38,7 +38,7 @@ import numpy as np
 import pytest
 
 from sumo_iidm.models import parameters
-from sumo_iidm.plugin import compare, run, sumocfg
+from sumo_iidm.plugin import compare, sumocfg
 from sumo_iidm.plugin.assign import Choice
 from sumo_iidm.sumo import citynets
 
@@ -51,67 +51,7 @@ SMALL = ("grid_priority", "grid_rbl", "roundabout", "zipper", "arterial")
 ALL = (*SMALL, "city")
 LIGHTS = {"arterial", "city"}  # the scenarios with traffic lights
 
-# ---- the scenarios and their runs, once per session ----------------------------------------------
-
-
-@pytest.fixture(scope="session")
-def cities(tmp_path_factory):
-    root = tmp_path_factory.mktemp("cities")
-    built = {}
-
-    def get(name):
-        if name not in built:
-            built[name] = citynets.build(name, root, seed=1)
-        return built[name]
-
-    return get
-
-
-@pytest.fixture(scope="session")
-def run_root(tmp_path_factory):
-    return tmp_path_factory.mktemp("city_runs")
-
-
-@pytest.fixture(scope="session")
-def runs(cities, run_root):
-    """(scenario, "plugin" | "idm") -> the run's summary.json, each run once."""
-    done = {}
-
-    def get(name, kind):
-        key = (name, kind)
-        if key not in done:
-            done[key] = _run(cities(name), kind, run_root / f"{name}_{kind}")
-        return done[key]
-
-    return get
-
-
-@pytest.fixture(scope="session")
-def run_dirs(runs, run_root):
-    """(scenario, kind) -> the directory of that run (run first if need be)."""
-
-    def get(name, kind):
-        runs(name, kind)
-        return run_root / f"{name}_{kind}"
-
-    return get
-
-
-def _run(city, kind: str, out: Path, seed: int = SEED) -> dict:
-    if kind == "plugin":
-        req = sumocfg.Request(str(city.config), out, mapping={"private": Choice("2d-iidm")},
-                              seed=seed, redirect=True)  # fmt: skip
-    elif kind == "plugin_idm":  # the package's IDM through the plugin, SUMO's mapped IDM's T
-        T = float(compare.matched_attributes("IDM")["tau"])
-        req = sumocfg.Request(str(city.config), out, mapping={"private": Choice("idm")},
-                              settings={"private": {"T": T}}, seed=seed, redirect=True)  # fmt: skip
-    else:
-        inputs = compare.read_inputs(city.config)
-        members = compare.members(inputs, ["private"])
-        cfg = compare.variant(inputs, out.with_name(out.name + "_files"), members, "IDM",
-                              compare.matched_attributes("IDM"))  # fmt: skip
-        req = sumocfg.Request(str(cfg), out, seed=seed, redirect=True, require_model=False)
-    return run.run(req)
+# ---- the scenarios and their runs: session fixtures in conftest.py (cities, runs, run_dirs) ----
 
 
 def scenarios(names, slow=("grid_priority", "grid_rbl", "roundabout", "arterial", "city"),
@@ -270,7 +210,7 @@ def test_the_arrivals_above_sumos_idm_are_the_couplings_not_the_models(runs, nam
 
 
 @pytest.mark.slow
-def test_the_zipper_merge_breaks_down_under_2d_iidm_only_with_a_probability(tmp_path):
+def test_the_zipper_merge_breaks_down_under_2d_iidm_only_with_a_probability(tmp_path, run_city):
     """At 2 x 650 veh/h into one lane the zipper flows at the demand under SUMO's IDM in
     every seed, while under 2D-IIDM the merge can break down into a queue that crawls
     through it at 1-3 m/s and discharges about 950 veh/h (a stochastic model's breakdown at
@@ -282,8 +222,8 @@ def test_the_zipper_merge_breaks_down_under_2d_iidm_only_with_a_probability(tmp_
     mine, idm = [], []
     for seed in range(1, 6):
         city = citynets.build("zipper", tmp_path / f"net{seed}", seed=seed)
-        mine.append(compare.arrivals(_run(city, "plugin", tmp_path / f"p{seed}", seed)))
-        idm.append(compare.arrivals(_run(city, "idm", tmp_path / f"i{seed}", seed)))
+        mine.append(compare.arrivals(run_city(city, "plugin", tmp_path / f"p{seed}", seed)))
+        idm.append(compare.arrivals(run_city(city, "idm", tmp_path / f"i{seed}", seed)))
     ref = float(np.median(idm))
     assert all(abs(x - ref) <= ARRIVALS_TOL * ref for x in idm), idm
     flowing = [abs(m - i) <= ARRIVALS_TOL * i for m, i in zip(mine, idm, strict=True)]

@@ -7,7 +7,9 @@
   the state SUMO planned from (the previous step's record): the leader (SUMO's follow speed
   of the vType, `getFollowSpeed`), a red or yellow light within the vType's braking distance,
   a speed limit (the lane's, or a lower one ahead), else the junction (right of way, foes
-  inside the junction), else other.
+  inside the junction) where a link with foes is near, else the leader (SAFE mode away
+  from junctions: with SUMO's sublane model, a vehicle ahead on the sublanes the vehicle
+  covers, which getLeader does not report), else other.
 - Collisions as events: a (collider, victim) pair counts once, however long the overlap
   lasts; on a lane or inside a junction; with a controlled vehicle involved; and whether a
   controlled vehicle ran into the leader it was following (the model's own fault).
@@ -44,6 +46,7 @@ class Counts:
     collisions_in_junctions: int = 0  # ... of them inside a junction (internal lanes)
     controlled_collisions: int = 0  # ... with a controlled vehicle involved
     controlled_rear_ends: int = 0  # ... a controlled vehicle ran into its own leader
+    collisions_with_persons: int = 0  # ... a vehicle and a person (crossing, walkingarea)
     teleports: int = 0  # SUMO's teleports, all vehicles
     controlled_teleports: int = 0
     emergency_brakings_applied: int = 0  # controlled vehicle-steps beyond emergencyDecel
@@ -75,6 +78,7 @@ class Counts:
                 "on_lanes": self.collisions - self.collisions_in_junctions,
                 "controlled_involved": self.controlled_collisions,
                 "controlled_rear_ends": self.controlled_rear_ends,
+                "with_persons": self.collisions_with_persons,
                 "first": self.first_collision,
             },
             "teleports": {"all": self.teleports, "controlled": self.controlled_teleports},
@@ -108,6 +112,10 @@ def cut_in_summary(cut_ins: list) -> dict:
     return out
 
 
+# SUMO's collision types of a vehicle with a person (SUMO's collision output documentation).
+PERSON_COLLISIONS = frozenset({"crossing", "walkingarea", "sharedLane"})
+
+
 class Collisions:
     """Collision events from SUMO's per-step list, each (collider, victim) pair once."""
 
@@ -130,6 +138,7 @@ class Collisions:
             counts.controlled_collisions += involved
             rear_end = c.collider in controlled and leader_of(c.collider) == c.victim
             counts.controlled_rear_ends += rear_end
+            counts.collisions_with_persons += c.type in PERSON_COLLISIONS
             if counts.first_collision is None:
                 counts.first_collision = {
                     "t_s": round(time, 6), "collider": c.collider, "victim": c.victim,
@@ -169,7 +178,10 @@ def cause(api, vid: str, applied: float, last, k: int) -> str:
         return "light"
     if last.allowed[k] <= applied + TOL_BIND or last.limit_near[k]:
         return "speed_limit"
-    return "junction"
+    # SAFE mode away from links with foes (SUMO's sublane model, or "everywhere"): what
+    # binds is a vehicle ahead, e.g. one on the vehicle's sublanes that getLeader does not
+    # report (controller.py).
+    return "junction" if last.near[k] else "leader"
 
 
 def cut_in(prev_leader: str, prev_gap: float, leader: str, gap: float, kept_lane: bool,

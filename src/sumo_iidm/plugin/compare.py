@@ -262,6 +262,7 @@ def outcome(summary: dict) -> dict:
         "collisions_on_lanes": col.get("on_lanes"),
         "collisions_in_junctions": col.get("in_junctions"),
         "controlled_rear_ends": col.get("controlled_rear_ends"),
+        "collisions_with_persons": col.get("with_persons"),
         "teleports": (summary.get("teleports") or {}).get("all"),
         # SUMO's own count, all vehicles: it counts the controlled ones too (their applied
         # deceleration reaching emergencyDecel), whoever commanded it.
@@ -443,6 +444,7 @@ MODEL_COLUMNS = {
     "arrivals": "arrivals",
     "collisions_on_lanes": "collisions on lanes",
     "collisions_in_junctions": "collisions in junctions",
+    "collisions_with_persons": "of them with pedestrians",
     "teleports": "teleports",
     "emergency_brakings": "emergency brakings",
 }

@@ -142,7 +142,8 @@ def above_limit(V, v, d, dv, v_max, a, v_next, accelerations, dt: float) -> np.n
     return eased
 
 
-def relieve_cut_ins(V, fresh, virtual, v, d, dv, a, v_next, dt: float) -> int:
+def relieve_cut_ins(V, fresh, virtual, v, d, dv, a, v_next, dt: float,
+                    closing: bool = False) -> int:  # fmt: skip
     """Behind a new leader that is not closing in (its speed at least the own) no vehicle
     brakes harder than its vType's decel. SUMO's lane changer accepts a gap in front of a
     vehicle that is braking anyway by its braking alone, without tau (`getSecureGap`): a
@@ -150,11 +151,17 @@ def relieve_cut_ins(V, fresh, virtual, v, d, dv, a, v_next, dt: float) -> int:
     -14 m/s^2 while the gap grows. Such a driver brakes at decel (as SUMO's own models do),
     and the model's braking holds again once that leader closes in. `fresh`: the vehicles whose
     real leader is new since the model last asked for no more than decel (cleared here).
-    In place; returns the count of vehicles relieved."""
+    `closing`: behind a new leader that closes in too, where SUMO's safe speed caps every
+    vehicle and has seen that leader before getLeader reports it (the sublane model: a
+    vehicle drifting across the lane border is on the sublanes behind it, and becomes its
+    getLeader only once its centre crosses; traced on the arterial, SUMO's safe speed braking
+    at 0.2-1.6 m/s^2 for it, then eq. (4) at emergencyDecel for a leader 5.6 m ahead). SUMO's
+    safe speed brakes harder wherever that is needed. In place; returns the count of
+    vehicles relieved."""
     decel = V["decel"]
     fresh &= ~virtual & (d > 0.0)
     fresh[a >= -decel] = False
-    hit = fresh & (dv >= 0.0)
+    hit = fresh if closing else fresh & (dv >= 0.0)
     if not hit.any():
         return 0
     a[hit] = -decel[hit]
@@ -178,19 +185,22 @@ def cap_braking(V, v, a, v_next, overlap, rubberneck, dt: float) -> int:
     return int(np.count_nonzero(capped & ~overlap))
 
 
-def speed_modes(api, V, r, right_of_way: str) -> np.ndarray:
-    """SAFE where a link with foes is within reach or the vehicle is inside such a junction,
-    FREE elsewhere ("junctions"), or everywhere one of them; switches the vehicles whose mode
-    changes, with their SUMO headway (membership.Group)."""
+def near_conflict(V, r) -> np.ndarray:
+    """Whether a link with foes is within reach (the vType's braking distance, SAFE_S and
+    SAFE_M) or the vehicle is inside such a junction."""
+    v = r.v
+    reach = v * v / (2.0 * V["decel"]) + v * SAFE_S + SAFE_M
+    return V["in_conflict"] | (V["conflict_at"] - r.pos <= reach)
+
+
+def speed_modes(api, V, near, right_of_way: str) -> np.ndarray:
+    """SAFE where a link with foes is near (`near`, near_conflict) ("junctions"), or
+    everywhere one of them; switches the vehicles whose mode changes, with their SUMO
+    headway (membership.Group)."""
     safe = V["safe"]
     if right_of_way == "none":
         return safe.copy()
-    if right_of_way == "everywhere":
-        want = np.ones(len(V), dtype=bool)
-    else:
-        v = r.v
-        reach = v * v / (2.0 * V["decel"]) + v * SAFE_S + SAFE_M
-        want = V["in_conflict"] | (V["conflict_at"] - r.pos <= reach)
+    want = np.ones(len(V), dtype=bool) if right_of_way == "everywhere" else near
     mode, ids = api.vehicle.setSpeedMode, V.ids
     for i in np.flatnonzero(want != safe).tolist():
         mode(ids[i], SAFE_MODE if want[i] else FREE_MODE)

@@ -97,6 +97,7 @@ class Frame(NamedTuple):
     min_gap: np.ndarray
     decel: np.ndarray
     yielded: list  # the merger a vehicle slowed down for, "" for none
+    near: np.ndarray  # bool: a link with foes near, or inside such a junction
 
     def index(self) -> dict:
         return {vid: k for k, vid in enumerate(self.ids)}
@@ -106,7 +107,7 @@ class Frame(NamedTuple):
         """The record of a step without controlled vehicles."""
         arrays = {name: np.zeros(0) for name in cls._fields}
         arrays.update(step=step, ids=[], leaders=[], yielded=[])
-        for name in ("virtual", "limited", "overlap", "safe", "limit_near"):
+        for name in ("virtual", "limited", "overlap", "safe", "limit_near", "near"):
             arrays[name] = np.zeros(0, dtype=bool)
         return cls(**arrays)
 
@@ -180,6 +181,15 @@ class Plugin(StepListener):
         self._check_options()
         # The sublane model puts vehicles side by side on a lane: leaders only by getLeader.
         lane_lists = float(api.simulation.getOption("lateral-resolution") or 0) <= 0
+        # ... and a vehicle drifting across its lane's border, partly in front of one on the
+        # next lane, is not that one's getLeader until its centre crosses (traced on the
+        # arterial: a car changing lanes at a standstill was hit by one that accelerated
+        # behind it, 0.1 s after getLeader first reported it). SUMO's safe speed sees every
+        # vehicle on the sublanes a vehicle covers, so with sublanes it caps the model on
+        # every lane, not only near junctions.
+        self.modes = ("everywhere" if not lane_lists and right_of_way == "junctions"
+                      else right_of_way)  # fmt: skip
+        self._relieve_closing = not lane_lists and self.modes == "everywhere"
         self._sensor = sense.Sensor(self._fn, self.lookahead, lane_lists,
                                     sense.junction_entries(api))  # fmt: skip
         self.ahead = Ahead(api, self.lookahead, self._sensor.code)
@@ -342,11 +352,12 @@ class Plugin(StepListener):
             for i, m in self._yields(v, d, v_max, a, v_next, r.pos):
                 yielded[i] = m
         c.cut_in_relief += constraints.relieve_cut_ins(V, fresh, virtual, v, d, dv, a, v_next,
-                                                       self.dt)  # fmt: skip
+                                                       self.dt, self._relieve_closing)  # fmt: skip
         c.zero_gap_reactions += int(overlap.sum())
         c.braking_capped += constraints.cap_braking(V, v, a, v_next, overlap, rubberneck,
                                                     self.dt)  # fmt: skip
-        safe = constraints.speed_modes(self.api, V, r, self.right_of_way)
+        near = constraints.near_conflict(V, r)
+        safe = constraints.speed_modes(self.api, V, near, self.modes)
         # Send what changed; a commanded speed persists in SUMO until the next one.
         sent = V["sent"]
         set_speed, ids = self._fn["set_speed"], V.ids
@@ -360,7 +371,7 @@ class Plugin(StepListener):
         c.limit_braking_steps += int(limited.sum())
         return Frame(step, list(ids), r.leaders, r.d, r.dv, v, r.allowed, v_max, d, dv, a,
                      v_next, virtual, limited, overlap, safe, light_gap, limit_near,
-                     V["min_gap"].copy(), V["decel"].copy(), yielded)  # fmt: skip
+                     V["min_gap"].copy(), V["decel"].copy(), yielded, near)  # fmt: skip
 
     def _accelerations(self, idx, v, d, dv, v_max):
         """Each vehicle's own model's acceleration (eq. 4 for 2D-IIDM) at the given gaps."""

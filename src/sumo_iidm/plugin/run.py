@@ -91,6 +91,8 @@ def _run(req, out: Path, gui: bool, rubberneck, lookahead: float, cooperate: boo
         plugin = Plugin(api, seed=req.seed or 0, vtypes=mapping, settings=settings,
                         rubberneck=rubberneck, lookahead=lookahead, cooperate=cooperate,
                         right_of_way=right_of_way, distributions=res.distributions)  # fmt: skip
+        # "everywhere" where the config turns on SUMO's sublane model (Plugin.modes)
+        summary["right_of_way_applied"] = plugin.modes
         sim = api.simulation
         t_end = res.end
         begin = sim.getTime()

@@ -158,7 +158,7 @@ class Sensor:
         if on_moved is not None and moved:
             on_moved(moved, lanes, pos)
         if not self.lane_lists:
-            self._ask(range(n), ids, v, V["min_gap"], leaders, d, dv)
+            self._ask(range(n), V, lanes, v, leaders, d, dv)
             return r
         # Every vehicle on a lane, the controlled ones first, sorted by lane and position.
         code = V["lane_code"].copy()
@@ -199,7 +199,7 @@ class Sensor:
         fronts = order[last & on_lane]
         ask = self._walk(fronts[fronts < n].tolist(), V.paths, V.lanes, lanes, pos_all,
                          length, v, everyone, rearmost, n, leaders, d, dv)  # fmt: skip
-        self._ask(ask, ids, v, V["min_gap"], leaders, d, dv)
+        self._ask(ask, V, lanes, v, leaders, d, dv)
         return r
 
     def _rears(self, everyone, lanes_all, pos_all, code, length, n):
@@ -279,19 +279,46 @@ class Sensor:
                     ask.append(i)  # the list ends short of the look-ahead: SUMO searches on
         return ask
 
-    def _ask(self, ask, ids, v, min_gap, leaders, d, dv) -> None:
-        """SUMO's getLeader for vehicles `ask`."""
+    def _ask(self, ask, V, lanes, v, leaders, d, dv) -> None:
+        """SUMO's getLeader for vehicles `ask` (slots of `V`, on `lanes`). A leader it
+        reports on an internal lane off the vehicle's way is a foe on a crossing or merging
+        link, SUMO's to resolve as the lane-list search leaves it (SAFE mode near such
+        junctions): it is not the model's leader. Traced with the sublane model, where every
+        vehicle asks: a car 23 m before a junction took a car entering it from another
+        approach as its leader, and braked at emergencyDecel where SUMO's safe speed, already
+        yielding, braked at decel."""
         fn = self.fn
-        get_leader, speed = fn["leader"], fn["speed"]
-        slot = None
+        get_leader, speed, lane_of = fn["leader"], fn["speed"], fn["lane"]
+        ids, min_gap = V.ids, V["min_gap"]
+        slot = V.slot
         for i in ask:
             ld = get_leader(ids[i], self.lookahead)
             if ld is None or not ld[0]:
                 continue  # no leader within the look-ahead: a free road
-            if slot is None:
-                slot = {vid: k for k, vid in enumerate(ids)}
             lid = ld[0]
+            j = slot.get(lid)
+            lane = lane_of(lid) if j is None else lanes[j]
+            if lane.startswith(":") and self._off_way(lane, i, V):
+                continue
             leaders[i] = lid
             d[i] = ld[1] + min_gap[i]
-            j = slot.get(lid)
             dv[i] = (speed(lid) if j is None else v[j]) - v[i]
+
+    def _off_way(self, internal: str, i: int, V) -> bool:
+        """Whether internal lane `internal` is off the way of the vehicle in slot i: neither
+        on its path nor its route ahead, nor the first lane of a link from a lane that is
+        (a vehicle there may have its rear on the lane before). Unknown ways are on."""
+        path, watched = V.paths[i], V.watched[i]
+        if path is None or not watched:
+            return False
+        if internal in watched:
+            return False
+        code = self._code.get(internal)
+        if code is not None and any(ln == code for _, ln in path[0]):
+            return False
+        entry = self.entries.get(internal)
+        if entry is None:
+            return True
+        code = self._code.get(entry.lane)
+        return entry.lane not in watched and not (
+            code is not None and any(ln == code for _, ln in path[0]))

@@ -18,7 +18,10 @@ The scenarios (`SCENARIOS`):
 - `arterial`: a two-lane arterial with two signalised crossings, left and right turns, a bus
   stop and a 30 km/h zone at its east end, written flows and a bus line;
 - `city`: a random network (`netgenerate --rand`) with guessed lights, priority junctions
-  and one- and two-lane streets, trips and bus trips from randomTrips.py.
+  and one- and two-lane streets, trips and bus trips from randomTrips.py;
+- `crossings`: the 4 x 4 grid with a light at every junction, sidewalks and a zebra
+  crossing on every arm (netgenerate's `--sidewalks.guess`, `--crossings.guess`), cars and
+  pedestrians (walks of up to 500 m) from randomTrips.py.
 
 Sizes: "test" (140-340 vehicles departing over the 400 s a config runs: a few to tens of
 seconds per run at 0.1 s; departures go on to the end, so that arrivals measure throughput)
@@ -36,7 +39,7 @@ import re
 import sys
 import xml.etree.ElementTree as ET
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from .. import io
@@ -44,7 +47,8 @@ from ..errors import InputError
 from . import tools
 from .nets import netconvert_binary
 
-SCENARIOS = ("grid_priority", "grid_rbl", "roundabout", "zipper", "arterial", "city")
+SCENARIOS = ("grid_priority", "grid_rbl", "roundabout", "zipper", "arterial", "city",
+             "crossings")
 SIZES = ("test", "city")
 PRIVATE = "private"  # the vTypeDistribution of the private cars
 BUS = "bus"
@@ -80,6 +84,7 @@ class CityScenario:
     end_s: float  # the config's end time
     vehicles: int  # vehicles (and flows' vehicles) in the route files
     buses: int
+    persons: int = 0
 
 
 @dataclass(frozen=True)
@@ -90,6 +95,7 @@ class _Demand:
     vehicles: int
     buses: int
     edge_use: Counter  # edge -> vehicles whose route passes it
+    persons: int = 0
 
 
 # ---- small helpers ---------------------------------------------------------------------------
@@ -167,7 +173,8 @@ def types_file(path: Path) -> Path:
 
 
 def _detectors(path: Path, net: Path, edges: list[str]) -> tuple[Path, tuple[str, ...]]:
-    """E1 loops on every lane of `edges`, halfway along, 60 s periods, into e1.xml."""
+    """E1 loops on every car lane of `edges` (not the sidewalks), halfway along, 60 s
+    periods, into e1.xml."""
     import sumolib
 
     network = sumolib.net.readNet(str(net))
@@ -175,6 +182,8 @@ def _detectors(path: Path, net: Path, edges: list[str]) -> tuple[Path, tuple[str
     ids = []
     for eid in edges:
         for lane in network.getEdge(eid).getLanes():
+            if not lane.allows("passenger"):
+                continue
             did = f"e1_{lane.getID()}"
             ET.SubElement(root, "inductionLoop", id=did, lane=lane.getID(),
                           pos=f"{lane.getLength() / 2:.2f}", period=repr(E1_PERIOD_S),
@@ -205,7 +214,8 @@ def _finish(name, size, seed, directory, net, demand: _Demand, detector_edges, e
     cfg = _config(directory / f"{name}.sumocfg", net, demand.routes,
                   (*additional, types, dets), end_s)  # fmt: skip
     scenario = CityScenario(name, size, seed, directory, cfg, net, demand.routes, types, dets,
-                            ids, float(end_s), demand.vehicles, demand.buses)  # fmt: skip
+                            ids, float(end_s), demand.vehicles, demand.buses,
+                            demand.persons)  # fmt: skip
     # The record last: its presence marks a complete build.
     io.atomic_write(directory / RECORD, json.dumps(_record(scenario), indent=1) + "\n")
     return scenario
@@ -281,6 +291,16 @@ def _trip_demand(directory, net, seed, end_s, period, bus_period=None, trip_args
         routes.append(bus_path)
         use.update(bus_use)
     return _Demand(tuple(routes), n, buses, use)
+
+
+def _walks(directory: Path, net: Path, seed: int, end_s: float, period: float) -> tuple[Path, int]:
+    """Pedestrians from randomTrips.py (walks of up to 500 m), rewritten without the header."""
+    raw = _random_trips(directory, net, "ped", seed, end_s, period,
+                        ["--pedestrians", "--max-distance", "500"])  # fmt: skip
+    out = ET.Element("routes")
+    people = list(raw.iter("person"))
+    out.extend(people)
+    return _write(directory / "persons.rou.xml", out), len(people)
 
 
 def _flow_demand(path: Path, flows, end_s: float, bus_stops=()) -> _Demand:
@@ -425,6 +445,23 @@ def city(directory: Path, seed: int, size: str = "test") -> CityScenario:
                           trip_args=["--fringe-factor", "3", "--min-distance", "500"])
     return _finish("city", size, seed, directory, net, demand, _busiest(demand.edge_use, 4),
                    end_s)  # fmt: skip
+
+
+def crossings(directory: Path, seed: int, size: str = "test") -> CityScenario:
+    """The 4 x 4 grid of one-lane streets with a light at every junction, sidewalks, a zebra
+    crossing on every arm, cars and pedestrians."""
+    net = _netgenerate(directory, ["--grid", "--grid.number", "4", "--grid.length", "150",
+                                   "--grid.attach-length", "100",
+                                   "--default-junction-type", "traffic_light",
+                                   "--sidewalks.guess", "true", "--crossings.guess", "true",
+                                   "--default.lanenumber", "1",
+                                   "--default.speed", repr(URBAN)])  # fmt: skip
+    cars = _trip_demand(directory, net, seed, END_S, 2.0,
+                        trip_args=["--fringe-factor", "5", "--min-distance", "300"])
+    walks, persons = _walks(directory, net, seed + 2000, END_S, 1.0)
+    demand = replace(cars, routes=(*cars.routes, walks), persons=persons)
+    return _finish("crossings", size, seed, directory, net, demand,
+                   _busiest(cars.edge_use, 3), END_S)  # fmt: skip
 
 
 def build(name: str, root: Path, seed: int = 1, size: str = "test") -> CityScenario:
