@@ -18,6 +18,7 @@ from .vtype_settings import headway_free, headway_safe
 
 FREE_MODE = 32  # every SUMO check off: the commanded speed is applied exactly
 SAFE_MODE = 25  # bits 0, 3, 4: SUMO's safe speed, right of way, braking at red lights
+SUMO_SPEED_MODE = 31  # SUMO's default, bits 0-4: what a vehicle gets back (Plugin.detach)
 # SAFE from this far before a link with foes: the vType's braking distance, plus the way
 # of SAFE_S seconds and SAFE_M metres, so that SUMO's own approach logic is in force in time.
 SAFE_S, SAFE_M = 1.0, 10.0

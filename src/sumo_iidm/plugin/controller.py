@@ -221,11 +221,20 @@ class Plugin(StepListener):
         return self.api.addStepListener(self)
 
     def detach(self) -> None:
-        """Remove the step listener. libsumo keeps listeners across close() and start(), so
-        a plugin left attached would drive the next simulation's vehicles of the same ids."""
+        """Remove the step listener and hand the controlled vehicles back to SUMO's own
+        model: no commanded speed, SUMO's default speed mode (31), each on its own vType
+        again, and the mapped vTypes with the values they had before the plugin (minGap,
+        tau, accel, action step length). Detaching mid-run leaves a simulation that runs on
+        as if the plugin had never changed it from then on. libsumo keeps listeners across
+        close() and start(), so a plugin left attached would drive the next simulation's
+        vehicles of the same ids; after close() there is nothing left to hand back."""
         if self.getID() is not None:
             self.api.removeStepListener(self.getID())
             self.setID(None)
+        try:
+            self.members.release(self._errors)
+        except self._errors:
+            pass  # the simulation was closed: its vehicles and vTypes are gone
 
     def assignment(self, vtype: str) -> Assignment | None:
         """The model assignment of a vType (resolved once, on its first vehicle)."""

@@ -13,8 +13,9 @@ import numpy as np
 
 from .. import rng
 from ..engine.step import stepper
+from . import vtype_settings
 from .assign import Assignment, assign, chosen, declared_params
-from .constraints import FREE_MODE
+from .constraints import FREE_MODE, SUMO_SPEED_MODE
 from .vehicles import Vehicles
 from .vtype_settings import carry, headway_free, min_gap, on_vehicle
 
@@ -82,6 +83,8 @@ class Membership:
         self.warnings: list[str] = []
         self._types: dict[str, Entry | None] = {}
         self._paused: dict[str, dict] = {}  # stopped, parking or teleporting: their rows
+        self._type_of: dict[str, str] = {}  # controlled or paused vehicle -> its vType
+        self._saved: dict = {}  # mapped vType -> its values before the plugin (Saved)
 
     def warn(self, message: str) -> None:
         self.warnings.append(message)
@@ -105,6 +108,7 @@ class Membership:
                 groups.append(Group(a))
             share = choice.share if choice is not None else 1.0
             self.counts.per_vtype.setdefault(vtype, 0)
+            self._saved[vtype] = vtype_settings.saved(self.api, vtype)
             self._check_vtype(vtype, a)
             carried = carry(self.api, self.V, vtype, groups[g]) if share >= 1.0 else -1
             entry = Entry(g, share, carried)
@@ -154,6 +158,7 @@ class Membership:
             length=vehicle.getLength(vid), v_cap=min(vehicle.getMaxSpeed(vid), group.P.v_max),
         )  # fmt: skip
         vehicle.setSpeedMode(vid, FREE_MODE)
+        self._type_of[vid] = vtype
         self.counts.controlled_vehicles += 1
         self.counts.per_vtype[vtype] = self.counts.per_vtype.get(vtype, 0) + 1
 
@@ -161,6 +166,32 @@ class Membership:
         if vid in self.V:
             self.V.remove(vid)
         self._paused.pop(vid, None)
+        self._type_of.pop(vid, None)
+
+    def release(self, errors) -> None:
+        """Hand every controlled vehicle, the paused ones too, back to SUMO's own model: no
+        commanded speed, SUMO's default speed mode, its own vType (not a copy), its
+        speedFactor kept; and give the mapped vTypes back the values they had before.
+        `errors`: the API's exceptions for a vehicle that has gone."""
+        vehicle = self.api.vehicle
+        for vid, vtype in self._type_of.items():
+            try:
+                vehicle.setSpeed(vid, -1.0)
+                vehicle.setSpeedMode(vid, SUMO_SPEED_MODE)
+                if vehicle.getTypeID(vid) != vtype:
+                    with vtype_settings.speed_factor_kept(vehicle, vid):
+                        vehicle.setType(vid, vtype)
+            except errors:
+                continue
+        for vtype, values in self._saved.items():
+            vtype_settings.restore(self.api, vtype, values)
+        for vid in list(self.V.ids):
+            self.V.remove(vid)
+        self._paused.clear()
+        self._type_of.clear()
+        self._types.clear()
+        self._saved.clear()
+        self.V.vtypes.clear()
 
     def pause(self, vid: str) -> None:
         """SUMO holds a stopped, parked or teleporting vehicle; control resumes after."""

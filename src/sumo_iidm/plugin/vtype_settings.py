@@ -15,6 +15,7 @@ would be lost, so each change keeps it (`speed_factor_kept`).
 """
 
 from contextlib import contextmanager
+from typing import NamedTuple
 
 # SUMO registers a collision when a gap falls below the follower's minGap: with minGap = d0,
 # every undershoot of the model's standstill gap in a queue by a few cm counted as one
@@ -45,6 +46,30 @@ def settings(setter, target: str, group) -> None:
     # SUMO plans junction crossings (when it arrives at a link, when it has left it) with
     # the vehicle's accel: the model's, so that foes are let go by what it will do.
     setter.setAccel(target, group.params.a_max)
+
+
+class Saved(NamedTuple):
+    """A vType's values before the plugin changed them, for `restore`."""
+
+    min_gap: float
+    tau: float
+    accel: float
+    action_step_length: float
+
+
+def saved(api, vtype: str) -> Saved:
+    vt = api.vehicletype
+    return Saved(vt.getMinGap(vtype), vt.getTau(vtype), vt.getAccel(vtype),
+                 vt.getActionStepLength(vtype))  # fmt: skip
+
+
+def restore(api, vtype: str, values: Saved) -> None:
+    """Give a vType back the values it had before the plugin (`saved`)."""
+    vt = api.vehicletype
+    vt.setMinGap(vtype, values.min_gap)
+    vt.setTau(vtype, values.tau)
+    vt.setAccel(vtype, values.accel)
+    vt.setActionStepLength(vtype, values.action_step_length, True)
 
 
 def carry(api, V, vtype: str, group) -> int:
