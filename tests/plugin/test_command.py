@@ -1,6 +1,7 @@
 """`sumo-iidm sumo`: bad input is one line and exit code 2; a complete run says so."""
 
 import json
+import xml.etree.ElementTree as ET
 
 import pytest
 
@@ -152,3 +153,27 @@ def test_mixed_traffic_is_as_safe_as_sumos_own_models_on_the_same_run(tmp_path, 
     assert int(own["collisions"]) == 0
     assert s["sumo_statistics"]["emergencyBraking"] <= int(own["emergencyBraking"])
     assert s["emergency_brakings_applied"] == 0  # never beyond emergencyDecel (the cap)
+
+
+@pytest.mark.parametrize("end", [30, None], ids=["with-end", "no-end"])
+def test_edge_data_without_an_end_of_its_own_loads_and_is_written(tmp_path, capsys, end):
+    """An edgeData output without begin or end ends with the simulation, as in SUMO's own
+    A10KW scenario. The load check that ran SUMO to `--end BEGIN` made SUMO reject it ("End
+    before or at begin for meandata dump"); one with a later begin of its own, a warm-up
+    left out, must load too."""
+    cfg = scenario(tmp_path, end=30 if end else -1)
+    if end is None:
+        cfg.write_text(cfg.read_text().replace('<end value="-1"/>', ""))
+    add = cfg.parent / "edges.add.xml"
+    add.write_text('<additional><edgeData id="all" file="edges.xml"/>'
+                   '<edgeData id="late" begin="10" file="late.xml"/></additional>')  # fmt: skip
+    text = cfg.read_text().replace('<route-files value="r.rou.xml"/>',
+                                   '<route-files value="r.rou.xml"/>'
+                                   '<additional-files value="edges.add.xml"/>')  # fmt: skip
+    cfg.write_text(text)
+    code, err = run_cli(capsys, "-c", cfg, "--out", tmp_path / "out")
+    assert code == 0, err
+    assert json.loads((tmp_path / "out" / "summary.json").read_text())["complete"]
+    for name in ("edges.xml", "late.xml"):
+        intervals = list(ET.parse(cfg.parent / name).getroot().iter("interval"))
+        assert intervals and all(float(i.get("end")) > float(i.get("begin")) for i in intervals)

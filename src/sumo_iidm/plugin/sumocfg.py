@@ -307,13 +307,28 @@ def resolve(req: Request) -> Resolved:
     _sumo([sumo_binary(False), "-c", str(source), *args, "--save-configuration", str(config)])
     # Load network and additional files once in a separate process: libsumo takes the whole
     # interpreter down on a corrupt network.
-    _sumo([sumo_binary(False), "-c", str(config), "--end", opts.get("begin", "0"),
+    _sumo([sumo_binary(False), "-c", str(config), *_one_step(opts, end),
            "--no-step-log", "true"])  # fmt: skip
     shares = {v: mapping[v].share if v in mapping else 1.0 for v in assignments}
     return Resolved(
         config, source, assignments, shares, dists, end if end >= 0 else float("inf"),
         statistics[0], warnings,
     )  # fmt: skip
+
+
+# s: where the load check steps when the run has no end (after every departure, output begin)
+FAR_S = 1.0e7
+
+
+def _one_step(opts: dict, end: float) -> list[str]:
+    """SUMO's time options for the load check: one step, the run's last one, or one far
+    beyond every departure where the run has no end. Not `--end BEGIN`: a meandata output
+    (edgeData, laneData) without an end of its own ends with the simulation, and SUMO
+    rejects one that would end at or before its begin ("End before or at begin for meandata
+    dump"; SUMO's own A10KW scenario has two)."""
+    begin = float(opts.get("begin", "0"))
+    last = max(begin, end - DT) if end >= 0 else begin + FAR_S
+    return ["--begin", repr(last), "--end", repr(last + DT)]
 
 
 def _sumo(args: list[str]) -> None:
