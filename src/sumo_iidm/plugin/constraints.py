@@ -188,9 +188,16 @@ def cap_braking(V, v, a, v_next, overlap, rubberneck, dt: float) -> int:
 
 def near_conflict(V, r) -> np.ndarray:
     """Whether a link with foes is within reach (the vType's braking distance, SAFE_S and
-    SAFE_M) or the vehicle is inside such a junction."""
+    SAFE_M) or the vehicle is inside such a junction. A vehicle in SAFE mode keeps the reach
+    of the highest speed it had in it: SUMO's safe speed slows it down, and a reach from the
+    current speed shrinks faster than the distance to the link, so it would leave SAFE mode
+    the next step, speed up in FREE mode, and be braked harder in the next SAFE one (traced
+    on an OSM motorway ramp that joins without an acceleration lane: SAFE and FREE in turn
+    for 1 s, SUMO's braking growing from 5.8 to 9.1 m/s^2)."""
     v = r.v
-    reach = v * v / (2.0 * V["decel"]) + v * SAFE_S + SAFE_M
+    hold = V["v_hold"]
+    hold[:] = np.where(V["safe"], np.maximum(hold, v), v)
+    reach = hold * hold / (2.0 * V["decel"]) + hold * SAFE_S + SAFE_M
     return V["in_conflict"] | (V["conflict_at"] - r.pos <= reach)
 
 

@@ -24,6 +24,7 @@ FIELDS = {
     "sent": (np.float64, np.nan),  # the speed commanded last step (NaN: none yet)
     "v_seen": (np.float64, np.nan),  # the speed read last step (emergency brakings applied)
     "safe": (np.bool_, False),  # in speed mode SAFE (near a junction with foes)
+    "v_hold": (np.float64, 0.0),  # m/s: the highest speed since it became SAFE
     # What lies ahead on the route, refreshed when the lane changes (ahead.py); positions
     # are lane positions on the current lane (they may exceed its length).
     "lane_end_at": (np.float64, np.inf),  # end of a lane the route must leave before
