@@ -87,12 +87,25 @@ def city_run(city, kind: str, out: Path, seed: int = CITY_SEED) -> dict:
         req = sumocfg.Request(str(city.config), out, mapping={"private": Choice("idm")},
                               settings={"private": {"T": T}}, seed=seed, redirect=True)  # fmt: skip
     else:
-        inputs = compare.read_inputs(city.config)
-        members = compare.members(inputs, ["private"])
-        cfg = compare.variant(inputs, out.with_name(out.name + "_files"), members, "IDM",
-                              compare.matched_attributes("IDM"))  # fmt: skip
-        req = sumocfg.Request(str(cfg), out, seed=seed, redirect=True, require_model=False)
+        return sumo_idm_run(city.config, ["private"], out, seed)
     return run.run(req)
+
+
+def sumo_idm_run(config, vtypes, out: Path, seed: int, end: float | None = None) -> dict:
+    """`config` run by SUMO with its `vtypes` (vTypes or distributions) on SUMO's IDM, 2D-IIDM's
+    parameters mapped as `compare --match-params` maps them; the run's summary.json."""
+    inputs = compare.read_inputs(config)
+    members = compare.members(inputs, list(vtypes))
+    cfg = compare.variant(inputs, out.with_name(out.name + "_files"), members, "IDM",
+                          compare.matched_attributes("IDM"))  # fmt: skip
+    return run.run(sumocfg.Request(str(cfg), out, seed=seed, end=end, redirect=True,
+                                   require_model=False))  # fmt: skip
+
+
+@pytest.fixture(scope="session")
+def run_sumo_idm():
+    """`sumo_idm_run`, for tests of other scenarios than the city ones."""
+    return sumo_idm_run
 
 
 @pytest.fixture(scope="session")

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import pytest
 
-from sumo_iidm.plugin import Plugin, compare, run, sumocfg
+from sumo_iidm.plugin import Plugin, compare, sumocfg
 from sumo_iidm.plugin.assign import Choice
 from sumo_iidm.sumo.tools import sumo_binary
 
@@ -96,19 +96,11 @@ def _plugin_run(config: Path, out: Path) -> dict:
     return {"early": early, "releases": releases, "counts": counts, "stats": stats}
 
 
-def _idm_run(config: Path, out: Path) -> dict:
-    inputs = compare.read_inputs(config)
-    members = compare.members(inputs, list(PASSENGERS))
-    cfg = compare.variant(inputs, out.with_name(out.name + "_files"), members, "IDM",
-                          compare.matched_attributes("IDM"))  # fmt: skip
-    return run.run(sumocfg.Request(str(cfg), out, seed=SEED, end=END_S, redirect=True,
-                                   require_model=False))  # fmt: skip
-
-
 @pytest.fixture(scope="module")
-def runs(a10kw, tmp_path_factory):
+def runs(a10kw, tmp_path_factory, run_sumo_idm):
     root = tmp_path_factory.mktemp("a10kw_runs")
-    return _plugin_run(a10kw, root / "plugin"), _idm_run(a10kw, root / "idm")
+    idm = run_sumo_idm(a10kw, PASSENGERS, root / "idm", SEED, END_S)
+    return _plugin_run(a10kw, root / "plugin"), idm
 
 
 @pytest.mark.slow

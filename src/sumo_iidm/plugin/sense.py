@@ -311,14 +311,12 @@ class Sensor:
         path, watched = V.paths[i], V.watched[i]
         if path is None or not watched:
             return False
-        if internal in watched:
-            return False
-        code = self._code.get(internal)
-        if code is not None and any(ln == code for _, ln in path[0]):
+
+        def on_way(lane: str) -> bool:
+            code = self._code.get(lane)
+            return lane in watched or (code is not None and any(c == code for _, c in path[0]))
+
+        if on_way(internal):
             return False
         entry = self.entries.get(internal)
-        if entry is None:
-            return True
-        code = self._code.get(entry.lane)
-        return entry.lane not in watched and not (
-            code is not None and any(ln == code for _, ln in path[0]))
+        return entry is None or not on_way(entry.lane)
