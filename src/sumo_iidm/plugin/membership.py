@@ -178,9 +178,7 @@ class Membership:
             try:
                 vehicle.setSpeed(vid, -1.0)
                 vehicle.setSpeedMode(vid, SUMO_SPEED_MODE)
-                if vehicle.getTypeID(vid) != vtype:
-                    with vtype_settings.speed_factor_kept(vehicle, vid):
-                        vehicle.setType(vid, vtype)
+                vtype_settings.back_to(vehicle, vid, vtype)
             except errors:
                 continue
         for vtype, values in self._saved.items():

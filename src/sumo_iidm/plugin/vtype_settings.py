@@ -92,12 +92,18 @@ def headway_safe(api, V, i: int) -> None:
         api.vehicle.setTau(vid, V.groups[V["group"][i]].tau_safe)
 
 
+def back_to(vehicle, vid: str, vtype: str) -> None:
+    """Give `vid` its vType `vtype` again in place of its copy, its speedFactor kept."""
+    if vehicle.getTypeID(vid) != vtype:
+        with speed_factor_kept(vehicle, vid):
+            vehicle.setType(vid, vtype)
+
+
 def headway_free(api, V, i: int) -> None:
     """The FREE mode headway (membership.Group.tau_free) for the vehicle in slot `i`: where
     its vType carries it, by giving the vehicle its vType back."""
     vehicle, vid, vtype = api.vehicle, V.ids[i], V["vtype"][i]
     if vtype < 0:
         vehicle.setTau(vid, V.groups[V["group"][i]].tau_free)
-    elif vehicle.getTypeID(vid) != V.vtypes[vtype]:
-        with speed_factor_kept(vehicle, vid):
-            vehicle.setType(vid, V.vtypes[vtype])
+    else:
+        back_to(vehicle, vid, V.vtypes[vtype])
