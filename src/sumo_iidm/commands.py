@@ -8,6 +8,7 @@ from pathlib import Path
 from . import run as run_mod
 from .errors import InputError
 from .io import atomic_path
+from .plugin import command as plugin_command
 from .scenario import load
 from .scenario.config import SEED_MAX
 
@@ -68,6 +69,8 @@ def register(sub) -> None:
                    help="with -c: give SUMO's models 2D-IIDM's parameters")
     p.add_argument("--end", type=float, help="with -c: end time, s (default: the config's)")
     p.add_argument("--workers", type=int, default=2, help="with -c: Dask worker processes")
+    p.add_argument("--override-step", action="store_true",
+                   help="with -c: " + plugin_command.OVERRIDE_STEP_HELP)
     p.add_argument(
         "--models",
         default="2d-iidm,2d-idm,sumo-krauss,sumo-idm",
@@ -112,8 +115,10 @@ def _compare(args) -> int:
         from .plugin.compare import command
 
         return command(args)
-    if args.vtype or args.match_params or args.end is not None or args.seeds != "1":
-        raise InputError("--vtype, --seeds, --match-params and --end go with -c USER.sumocfg")
+    if (args.vtype or args.match_params or args.end is not None or args.seeds != "1"
+            or args.override_step):
+        raise InputError("--vtype, --seeds, --match-params, --end and --override-step go with "
+                         "-c USER.sumocfg")
     from .compare import compare, parse_models
 
     models = parse_models(args.models)

@@ -60,6 +60,22 @@ def test_a_run_completes_and_reports_what_it_controlled(tmp_path, capsys):
     assert '<step-length value="0.1"/>' in text and "ballistic" in text
 
 
+
+def test_a_config_with_another_step_runs_at_the_models_step_only_when_asked(tmp_path, capsys):
+    """A config naming 1 s is refused, the message naming the way out; with
+    --override-step it runs at 0.1 s, every vehicle, and the summary says so."""
+    cfg = scenario(tmp_path, step=1.0)
+    code, err = run_cli(capsys, "-c", cfg, "--out", tmp_path / "refused")
+    assert code == 2 and "--override-step" in err, err
+    code, err = run_cli(capsys, "-c", cfg, "--override-step", "--seed", "1",
+                        "--out", tmp_path / "out")  # fmt: skip
+    assert code == 0, err
+    s = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert s["complete"] and s["steps"] == 300  # 30 s at 0.1 s, not 30 steps of 1 s
+    assert any("step-length 1 s" in w and "--override-step" in w for w in s["warnings"])
+    text = (tmp_path / "out" / "run.sumocfg").read_text()
+    assert '<step-length value="0.1"/>' in text
+
 @pytest.mark.parametrize(
     "case, words",
     [

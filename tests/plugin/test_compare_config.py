@@ -169,6 +169,30 @@ def test_a_missing_config_or_vtype_is_refused(zipper, tmp_path, capsys):
     assert "needs --vtype" in capsys.readouterr().err
 
 
+
+def test_override_step_runs_every_model_of_a_config_with_another_step_at_0_1_s(zipper,
+                                                                               tmp_path):  # fmt: skip
+    """A copy of the zipper's config naming a 0.5 s step (as SUMO's own A10KW does): refused
+    run by run without --override-step, each run's reason naming it; with it both the
+    plugin's and SUMO's model's runs complete at 0.1 s."""
+    root = ET.parse(zipper.config).getroot()
+    ET.SubElement(root.find("time"), "step-length").set("value", "0.5")
+    cfg = zipper.config.parent / "half.sumocfg"  # beside the files it names
+    ET.ElementTree(root).write(cfg)
+    args = ["compare", "-c", str(cfg), "--vtype", "private", "--models", "2d-iidm,krauss",
+            "--seeds", "1", "--end", "30", "--workers", "1"]  # fmt: skip
+    assert main([*args, "--out", str(tmp_path / "refused")]) == 1
+    refused = pd.read_csv(tmp_path / "refused" / "runs.csv")
+    assert not refused["complete"].any()
+    assert refused["reason"].str.contains("--override-step").all()
+    assert main([*args, "--override-step", "--out", str(tmp_path / "out")]) == 0
+    runs = pd.read_csv(tmp_path / "out" / "runs.csv")
+    assert runs["complete"].all() and len(runs) == 2
+    for model in ("2d-iidm", "krauss"):
+        text = (tmp_path / "out" / "runs" / model / "seed-1" / "run.sumocfg").read_text()
+        assert '<step-length value="0.1"/>' in text, model
+    assert "`--override-step`" in (tmp_path / "out" / "report.md").read_text()
+
 @pytest.mark.slow
 def test_the_same_seed_gives_the_same_detector_data(compared, zipper, tmp_path):
     """A second comparison of 2D-IIDM at seed 1 writes the same E1 intervals, byte for byte

@@ -6,6 +6,9 @@ from ..errors import InputError
 from .assign import parse_mapping, parse_settings
 from .controller import DEFAULT_LOOKAHEAD, RIGHT_OF_WAY
 
+OVERRIDE_STEP_HELP = ("run a config that names another step length at 0.1 s, the models' step "
+                      "(SUMO's models of the other vehicles then step at 0.1 s too)")
+
 
 def register(sub) -> None:
     p = sub.add_parser(
@@ -63,6 +66,7 @@ def register(sub) -> None:
         action="store_true",
         help="write SUMO's outputs under DIR/outputs/ (always for bundled examples)",
     )
+    p.add_argument("--override-step", action="store_true", help=OVERRIDE_STEP_HELP)
     p.add_argument("--gui", action="store_true", help="run in sumo-gui (through traci)")
     p.add_argument("--out", required=True, type=Path, help="output directory")
     p.set_defaults(handler=_handle)  # fmt: skip
@@ -113,6 +117,7 @@ def _handle(args) -> int:
         end=args.end,
         flows=parse_flows(args.flow),
         redirect=args.redirect_outputs,
+        override_step=args.override_step,
     )
     zones = [parse_rubberneck(z) for z in args.rubberneck]
     s = run(

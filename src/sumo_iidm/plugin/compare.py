@@ -2,7 +2,7 @@
 of several models, over several seeds, side by side.
 
     sumo-iidm compare -c city.sumocfg --vtype private --models 2d-iidm,krauss,idm --seeds 1-5 \
-        --out DIR [--match-params] [--end S] [--workers N]
+        --out DIR [--match-params] [--end S] [--workers N] [--override-step]
 
 Models:
 - SUMO's (`krauss`, `idm`, `eidm`, `bkerner`; also as `sumo-krauss` ...; here `idm` is SUMO's
@@ -16,7 +16,7 @@ Models:
   the plugin (`plugin.run.run`).
 
 Every run resolves the same way (`plugin.sumocfg`: 0.1 s, ballistic, junction collisions
-checked, the seed as SUMO's --seed, outputs redirected), runs as one task on Dask (one SUMO per
+checked; `--override-step` runs a config that names another step at 0.1 s, every model's run, the seed as SUMO's --seed, outputs redirected), runs as one task on Dask (one SUMO per
 worker process, `sweep.local_cluster`), and writes into DIR:
 - `runs/<model>/seed-<seed>/`: the run's summary.json, run.sumocfg, sumo.log and
   outputs/ (every detector XML, tripinfo.xml); SUMO's models also `variant/` (the copies);
@@ -293,13 +293,14 @@ class Plan:
     out: Path
     match_params: bool = False
     end: float | None = None
+    override_step: bool = False  # a config's other step length runs at 0.1 s, for every model
 
     def run_dir(self, model: str, seed: int) -> Path:
         return self.out / "runs" / model / f"seed-{seed}"
 
 
 def plan(config, vtypes: list[str], models: str, seeds: str, out, match_params: bool = False,
-         end: float | None = None) -> Plan:  # fmt: skip
+         end: float | None = None, override_step: bool = False) -> Plan:  # fmt: skip
     """Check everything the command line names; bad input raises InputError."""
     if not vtypes:
         raise InputError("-c needs --vtype TYPE (a vType or vTypeDistribution of the config)")
@@ -310,7 +311,7 @@ def plan(config, vtypes: list[str], models: str, seeds: str, out, match_params: 
     inputs = read_inputs(config)
     chosen = members(inputs, vtypes)
     return Plan(inputs, tuple(vtypes), tuple(chosen), tuple(names), tuple(seed_list),
-                Path(out).resolve(), bool(match_params), end)  # fmt: skip
+                Path(out).resolve(), bool(match_params), end, bool(override_step))  # fmt: skip
 
 
 def how(p: Plan, model: str) -> str:
@@ -347,12 +348,12 @@ def run_one(p: Plan, model: str, seed: int) -> dict:
             cfg = variant(p.inputs, run_dir / "variant", list(p.members), SUMO_CF[model],
                           _attrs(p, model))  # fmt: skip
             req = sumocfg.Request(str(cfg), run_dir, seed=seed, end=p.end, redirect=True,
-                                  require_model=False)  # fmt: skip
+                                  require_model=False, override_step=p.override_step)  # fmt: skip
         else:
             cfg = variant(p.inputs, run_dir / "variant", [])
             mapping = {name: Choice(model) for name in p.vtypes}
             req = sumocfg.Request(str(cfg), run_dir, mapping=mapping, seed=seed, end=p.end,
-                                  redirect=True)  # fmt: skip
+                                  redirect=True, override_step=p.override_step)  # fmt: skip
         with _quiet():
             summary = run(req)
     except (InputError, RunError) as err:
@@ -568,8 +569,10 @@ def report(p: Plan, rows, detectors, models) -> str:
         "",
         f"- config: `{p.inputs.config}` (its files are not modified)",
         f"- vTypes driven by each model: {', '.join(p.vtypes)} (vTypes {', '.join(p.members)})",
-        (f"- seeds {_seed_text(p.seeds)}; {end}; 0.1 s steps, the ballistic update, junction "
-         "collisions checked (as `sumo-iidm sumo`)"),
+        (f"- seeds {_seed_text(p.seeds)}; {end}; 0.1 s steps"
+         + (" (the config's own step length overridden, `--override-step`)" if p.override_step
+            else "")
+         + ", the ballistic update, junction collisions checked (as `sumo-iidm sumo`)"),
         f"- parameters of SUMO's models: {params}",
         "",
         "| model | driven by |",
@@ -677,7 +680,7 @@ def command(args) -> int:
     if args.overrides or args.seed is not None:
         raise InputError("with -c, give seeds as --seeds and no --set (that is for TOML scenarios)")
     p = plan(args.config, args.vtype, args.models, args.seeds, args.out, args.match_params,
-             args.end)  # fmt: skip
+             args.end, args.override_step)  # fmt: skip
     rows = compare(p, workers=args.workers)
     _detectors, models = _read_back(p)
     for _, r in models.iterrows():

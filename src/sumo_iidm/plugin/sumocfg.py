@@ -2,7 +2,9 @@
 
 What is decided here (the README explains why):
 - step length: the models are defined at 0.1 s. A config that names another step is
-  refused; one that names none (SUMO's default is 1 s) gets 0.1 s and a warning;
+  refused, unless the user asks for 0.1 s anyway (`--override-step`: then the other
+  vehicles' models step at 0.1 s too, with a warning); one that names none (SUMO's default
+  is 1 s) gets 0.1 s and a warning;
 - update: the ballistic update is set, with a warning if the config asked for Euler or named
   none (SUMO's default is Euler);
 - collisions inside junctions are checked (`collision.check-junctions`) unless the config
@@ -56,6 +58,8 @@ class Request:
     # False: a scenario with no mapped vType runs as plain SUMO (SUMO's own models, for
     # comparison on the same files and options); True refuses it as a likely mistake
     require_model: bool = True
+    # True runs a config that names another step length at 0.1 s (a warning says so)
+    override_step: bool = False
 
 
 @dataclass(frozen=True)
@@ -231,11 +235,18 @@ def resolve(req: Request) -> Resolved:
             dt = float(step)
         except ValueError:
             raise InputError(f"step-length {step!r} in {source} is not a number") from None
-        if abs(dt - DT) > 1e-9:
+        if abs(dt - DT) > 1e-9 and not req.override_step:
             raise InputError(
                 f"{source} runs SUMO with step-length {dt:g} s; 2D-IIDM is defined at {DT} s "
-                '(set <step-length value="0.1"/>)'
+                '(set <step-length value="0.1"/>, or pass --override-step)'
             )
+        if abs(dt - DT) > 1e-9:
+            # SUMO's command line overrides the config's value, for every vehicle.
+            warnings.append(
+                f"the config names step-length {dt:g} s: run at {DT} s (--override-step); "
+                "the other vehicles' models step at 0.1 s too"
+            )
+            args += ["--step-length", repr(DT)]
     if not _is_true(opts.get("step-method.ballistic")):
         warnings.append("the config uses the Euler update: the ballistic update is set")
     args += ["--step-method.ballistic", "true"]
