@@ -76,6 +76,34 @@ def test_a_config_with_another_step_runs_at_the_models_step_only_when_asked(tmp_
     text = (tmp_path / "out" / "run.sumocfg").read_text()
     assert '<step-length value="0.1"/>' in text
 
+
+def test_gzipped_files_and_sumos_clock_times_are_read_as_sumo_reads_them(tmp_path, capsys):
+    """Real scenarios ship a .net.xml.gz and route files gzipped, and write times as
+    H:M:S (SUMO's own fokr_bs_demo: begin "15:0:0"). Both are read; the copies the plugin
+    writes of a gzipped file are plain XML."""
+    import gzip
+
+    cfg = scenario(tmp_path, step=None, end="0:0:30")
+    d = cfg.parent
+    net = d / "n.net.xml.gz"
+    net.write_bytes(gzip.compress(examples.net_path("motorway").read_bytes()))
+    routes = d / "r.rou.xml.gz"
+    routes.write_bytes(gzip.compress((d / "r.rou.xml").read_bytes()))
+    text = cfg.read_text().replace(str(examples.net_path("motorway")), net.name)
+    cfg.write_text(text.replace('"r.rou.xml"', '"r.rou.xml.gz"')
+                   .replace("<time>", '<time><begin value="0:0:0"/>'))  # fmt: skip
+    code, err = run_cli(capsys, "-c", cfg, "--vtype", "car=2d-iidm", "--flow", "cars=900",
+                        "--seed", "1", "--out", tmp_path / "out")  # fmt: skip
+    assert code == 0, err
+    s = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert s["complete"] and s["steps"] == 300 and s["controlled_vehicles"] > 0
+    copy = tmp_path / "out" / "inputs" / "r.rou.xml"  # --flow rewrote it: unzipped
+    assert 'vehsPerHour="900.0"' in copy.read_text()
+    # A time SUMO would not read is one line, exit 2.
+    cfg.write_text(cfg.read_text().replace('value="0:0:30"', 'value="half past"'))
+    code, err = run_cli(capsys, "-c", cfg, "--out", tmp_path / "bad")
+    assert code == 2 and "end 'half past'" in err and "not a time" in err, err
+
 @pytest.mark.parametrize(
     "case, words",
     [

@@ -139,10 +139,7 @@ def read_inputs(config) -> Inputs:
     path = Path(config).resolve()
     if path.suffix != ".sumocfg" or not path.is_file():
         raise InputError(f"-c {config}: no such .sumocfg file")
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as err:
-        raise InputError(f"SUMO configuration {path} is not valid XML: {err}") from None
+    root = sumocfg.parse_xml(path, "SUMO configuration")
     opts = sumocfg.options(root)
     routes = _paths(opts.get("route-files"), path.parent)
     adds = _paths(opts.get("additional-files"), path.parent)
@@ -207,10 +204,11 @@ def variant(inputs: Inputs, directory: Path, vtypes: list[str], cf: str | None =
         left = set(chosen)
         for option, paths in files.items():
             for k, p in enumerate(paths):
-                tree = ET.parse(p).getroot()
+                tree = sumocfg.parse_xml(p, "SUMO input file")
                 hit = _set_model(tree, chosen, cf, attrs or {})
                 if hit:
-                    paths[k] = _write_xml(tree, directory / "inputs" / f"{option[0]}{k}_{p.name}")
+                    name = f"{option[0]}{k}_{sumocfg.plain_name(p)}"
+                    paths[k] = _write_xml(tree, directory / "inputs" / name)
                     left -= hit
         if left:  # SUMO's default vTypes, which no file declares: declare them
             extra = ET.Element("additional")
@@ -410,7 +408,7 @@ def e1_files(inputs: Inputs) -> list[str]:
     """The file names the config's E1 detectors write (redirected into each run's outputs/)."""
     names = []
     for path in inputs.additional:
-        root = ET.parse(path).getroot()
+        root = sumocfg.parse_xml(path, "additional file")
         for tag in _E1:
             names += [Path(e.get("file")).name for e in root.iter(tag) if e.get("file")]
     return list(dict.fromkeys(names))

@@ -21,6 +21,7 @@ What is decided here (the README explains why):
 Scenario files are data: they are parsed as XML, never run.
 """
 
+import gzip
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,6 +30,7 @@ from .. import io
 from ..errors import InputError
 from ..sumo import tools
 from ..sumo.tools import sumo_binary
+from ..units import sumo_time_s
 from . import examples
 from .assign import PREFIX, Assignment, assign, per_vtype
 from .controller import DT
@@ -74,13 +76,48 @@ class Resolved:
     warnings: list
 
 
-def _parse(path: Path, what: str) -> ET.Element:
+def plain_name(path: Path) -> str:
+    """The name of a plain copy of `path` (a gzipped file's copy is written unzipped)."""
+    return path.name.removesuffix(".gz")
+
+
+def open_xml(path: Path):
+    """An XML file for reading, gzipped or plain: SUMO reads both whatever the name."""
+    with open(path, "rb") as f:
+        gzipped = f.read(2) == b"\x1f\x8b"
+    return gzip.open(path, "rb") if gzipped else open(path, "rb")
+
+
+def parse_xml(path: Path, what: str) -> ET.Element:
+    """The root of an XML file (gzipped or plain); a missing or malformed one is bad input."""
     try:
-        return ET.parse(path).getroot()
+        with open_xml(path) as f:
+            return ET.parse(f).getroot()
     except FileNotFoundError:
         raise InputError(f"{what} {path} does not exist") from None
-    except (OSError, ET.ParseError) as err:
+    except (OSError, EOFError, ET.ParseError) as err:
         raise InputError(f"{what} {path} is not valid XML: {err}") from None
+
+
+
+def _root_tag(path: Path, what: str) -> str:
+    """The root element's tag, read without parsing the rest (a city's network is large)."""
+    try:
+        with open_xml(path) as f:
+            for _event, elem in ET.iterparse(f, events=("start",)):
+                return elem.tag
+    except FileNotFoundError:
+        raise InputError(f"{what} {path} does not exist") from None
+    except (OSError, EOFError, ET.ParseError) as err:
+        raise InputError(f"{what} {path} is not valid XML: {err}") from None
+    raise InputError(f"{what} {path} is empty")
+
+
+def _time(opts: dict, name: str, default: str, source) -> float:
+    try:
+        return sumo_time_s(opts.get(name, default))
+    except ValueError:
+        raise InputError(f"{name} {opts[name]!r} in {source} is not a time") from None
 
 
 def options(root: ET.Element) -> dict[str, str]:
@@ -98,7 +135,7 @@ def declared_vtypes(paths: list[Path]) -> dict[str, dict[str, str]]:
     """Every vType of the route and additional files, with its `sumo-iidm.*` params."""
     out: dict[str, dict[str, str]] = {}
     for path in paths:
-        root = _parse(path, "SUMO input file")
+        root = parse_xml(path, "SUMO input file")
         for vt in root.iter("vType"):
             vid = vt.get("id")
             if vid is None:
@@ -116,7 +153,7 @@ def declared_distributions(paths: list[Path]) -> dict[str, list[str]]:
     `vTypes` attribute names)."""
     out: dict[str, list[str]] = {}
     for path in paths:
-        root = _parse(path, "SUMO input file")
+        root = parse_xml(path, "SUMO input file")
         for dist in root.iter("vTypeDistribution"):
             did = dist.get("id")
             if did is None:
@@ -156,7 +193,7 @@ def _override_flows(route_files: list[Path], flows: dict, inputs: Path) -> list[
     todo = dict(flows)
     out = []
     for path in route_files:
-        root = _parse(path, "route file")
+        root = parse_xml(path, "route file")
         hit = False
         for flow in root.iter("flow"):
             rate = todo.pop(flow.get("id"), None)
@@ -166,7 +203,7 @@ def _override_flows(route_files: list[Path], flows: dict, inputs: Path) -> list[
                 flow.attrib.pop(attr, None)
             flow.set("vehsPerHour", repr(float(rate)))
             hit = True
-        out.append(_write_xml(root, inputs / path.name) if hit else path)
+        out.append(_write_xml(root, inputs / plain_name(path)) if hit else path)
     if todo:
         raise InputError(f"--flow: no flow {', '.join(sorted(todo))} in the route files")
     return out
@@ -176,14 +213,14 @@ def _redirect_additionals(paths: list[Path], outputs: Path, inputs: Path) -> lis
     """Copies of the additional files whose outputs (detector `file`s) now go to outputs/."""
     out = []
     for path in paths:
-        root = _parse(path, "additional file")
+        root = parse_xml(path, "additional file")
         hit = False
         for tag in _OUTPUT_ELEMENTS:
             for e in root.iter(tag):
                 if e.get("file"):
                     e.set("file", str(outputs / Path(e.get("file")).name))
                     hit = True
-        out.append(_write_xml(root, inputs / path.name) if hit else path)
+        out.append(_write_xml(root, inputs / plain_name(path)) if hit else path)
     return out
 
 
@@ -203,7 +240,7 @@ def resolve(req: Request) -> Resolved:
             f"{req.config} is neither a .sumocfg file nor a bundled example "
             f"({', '.join(examples.SCENARIOS)})"
         )
-    root = _parse(source, "SUMO configuration")
+    root = parse_xml(source, "SUMO configuration")
     opts = options(root)
     base = source.parent
     redirect = req.redirect or bundled is not None
@@ -216,9 +253,9 @@ def resolve(req: Request) -> Resolved:
         if not nets_:
             raise InputError(f"SUMO configuration {source} names no net-file")
         net = nets_[0]
-    net_root = _parse(net, "SUMO network")
-    if net_root.tag != "net":
-        raise InputError(f"SUMO network {net} is not a SUMO network (root <{net_root.tag}>)")
+    tag = _root_tag(net, "SUMO network")
+    if tag != "net":
+        raise InputError(f"SUMO network {net} is not a SUMO network (root <{tag}>)")
     routes = _files(opts.get("route-files"), base)
     adds = _files(opts.get("additional-files"), base)
     for p in [*routes, *adds]:
@@ -313,12 +350,13 @@ def resolve(req: Request) -> Resolved:
     if req.end is not None:
         args += ["--end", repr(float(req.end))]
     args += ["--error-log", str(out / "sumo.log")]
-    end = float(req.end) if req.end is not None else float(opts.get("end", "-1"))
+    end = float(req.end) if req.end is not None else _time(opts, "end", "-1", source)
+    begin = _time(opts, "begin", "0", source)
     config = out / "run.sumocfg"
     _sumo([sumo_binary(False), "-c", str(source), *args, "--save-configuration", str(config)])
     # Load network and additional files once in a separate process: libsumo takes the whole
     # interpreter down on a corrupt network.
-    _sumo([sumo_binary(False), "-c", str(config), *_one_step(opts, end),
+    _sumo([sumo_binary(False), "-c", str(config), *_one_step(begin, end),
            "--no-step-log", "true"])  # fmt: skip
     shares = {v: mapping[v].share if v in mapping else 1.0 for v in assignments}
     return Resolved(
@@ -331,13 +369,12 @@ def resolve(req: Request) -> Resolved:
 FAR_S = 1.0e7
 
 
-def _one_step(opts: dict, end: float) -> list[str]:
+def _one_step(begin: float, end: float) -> list[str]:
     """SUMO's time options for the load check: one step, the run's last one, or one far
     beyond every departure where the run has no end. Not `--end BEGIN`: a meandata output
     (edgeData, laneData) without an end of its own ends with the simulation, and SUMO
     rejects one that would end at or before its begin ("End before or at begin for meandata
     dump"; SUMO's own A10KW scenario has two)."""
-    begin = float(opts.get("begin", "0"))
     last = max(begin, end - DT) if end >= 0 else begin + FAR_S
     return ["--begin", repr(last), "--end", repr(last + DT)]
 
