@@ -91,7 +91,8 @@ def city_run(city, kind: str, out: Path, seed: int = CITY_SEED) -> dict:
     return run.run(req)
 
 
-def sumo_idm_run(config, vtypes, out: Path, seed: int, end: float | None = None) -> dict:
+def sumo_idm_run(config, vtypes, out: Path, seed: int, end: float | None = None,
+                 override_step: bool = False) -> dict:  # fmt: skip
     """`config` run by SUMO with its `vtypes` (vTypes or distributions) on SUMO's IDM, 2D-IIDM's
     parameters mapped as `compare --match-params` maps them; the run's summary.json."""
     inputs = compare.read_inputs(config)
@@ -99,7 +100,20 @@ def sumo_idm_run(config, vtypes, out: Path, seed: int, end: float | None = None)
     cfg = compare.variant(inputs, out.with_name(out.name + "_files"), members, "IDM",
                           compare.matched_attributes("IDM"))  # fmt: skip
     return run.run(sumocfg.Request(str(cfg), out, seed=seed, end=end, redirect=True,
-                                   require_model=False))  # fmt: skip
+                                   require_model=False, override_step=override_step))  # fmt: skip
+
+
+@pytest.fixture(scope="session")
+def game_dir() -> Path:
+    """The scenarios the eclipse-sumo wheel ships under tools/game (skip where absent)."""
+    try:
+        import sumo
+    except ImportError:
+        pytest.skip("no eclipse-sumo wheel: its tools/game scenarios are absent")
+    d = Path(sumo.SUMO_HOME) / "tools" / "game"
+    if not d.is_dir():
+        pytest.skip("this eclipse-sumo wheel ships no tools/game scenarios")
+    return d
 
 
 @pytest.fixture(scope="session")

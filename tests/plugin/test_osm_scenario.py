@@ -35,19 +35,10 @@ END_S = 600.0
 SEED = 1
 
 
-def _game_dir() -> Path | None:
-    try:
-        import sumo
-    except ImportError:
-        return None
-    d = Path(sumo.SUMO_HOME) / "tools" / "game"
-    return d if (d / "A10KW.sumocfg").is_file() else None
-
-
 @pytest.fixture(scope="module")
-def a10kw(tmp_path_factory) -> Path:
-    game = _game_dir()
-    if game is None:
+def a10kw(tmp_path_factory, game_dir) -> Path:
+    game = game_dir
+    if not (game / "A10KW.sumocfg").is_file():
         pytest.skip("this eclipse-sumo wheel ships no tools/game/A10KW scenario")
     d = tmp_path_factory.mktemp("a10kw")
     shutil.copytree(game / "A10KW", d / "A10KW")
