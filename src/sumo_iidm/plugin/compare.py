@@ -16,8 +16,9 @@ Models:
   the plugin (`plugin.run.run`).
 
 Every run resolves the same way (`plugin.sumocfg`: 0.1 s, ballistic, junction collisions
-checked; `--override-step` runs a config that names another step at 0.1 s, every model's run, the seed as SUMO's --seed, outputs redirected), runs as one task on Dask (one SUMO per
-worker process, `sweep.local_cluster`), and writes into DIR:
+checked, the seed as SUMO's --seed, outputs redirected; with `--override-step` every model's
+run of a config that names another step runs at 0.1 s), runs as one task on Dask (one SUMO
+per worker process, `sweep.local_cluster`), and writes into DIR:
 - `runs/<model>/seed-<seed>/`: the run's summary.json, run.sumocfg, sumo.log and
   outputs/ (every detector XML, tripinfo.xml); SUMO's models also `variant/` (the copies);
 - `detectors.csv`: per detector and model, flow (veh/h), speed (km/h) and occupancy (%):

@@ -23,6 +23,7 @@ Scenario files are data: they are parsed as XML, never run.
 
 import gzip
 import xml.etree.ElementTree as ET
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -88,29 +89,36 @@ def open_xml(path: Path):
     return gzip.open(path, "rb") if gzipped else open(path, "rb")
 
 
-def parse_xml(path: Path, what: str) -> ET.Element:
-    """The root of an XML file (gzipped or plain); a missing or malformed one is bad input."""
+@contextmanager
+def _reading(path: Path, what: str):
+    """`open_xml(path)`, a missing or malformed file raised as bad input that names it."""
     try:
         with open_xml(path) as f:
-            return ET.parse(f).getroot()
+            yield f
     except FileNotFoundError:
         raise InputError(f"{what} {path} does not exist") from None
     except (OSError, EOFError, ET.ParseError) as err:
         raise InputError(f"{what} {path} is not valid XML: {err}") from None
 
+
+def parse_xml(path: Path, what: str) -> ET.Element:
+    """The root of an XML file (gzipped or plain); a missing or malformed one is bad input."""
+    with _reading(path, what) as f:
+        return ET.parse(f).getroot()
 
 
 def _root_tag(path: Path, what: str) -> str:
-    """The root element's tag, read without parsing the rest (a city's network is large)."""
-    try:
-        with open_xml(path) as f:
-            for _event, elem in ET.iterparse(f, events=("start",)):
-                return elem.tag
-    except FileNotFoundError:
-        raise InputError(f"{what} {path} does not exist") from None
-    except (OSError, EOFError, ET.ParseError) as err:
-        raise InputError(f"{what} {path} is not valid XML: {err}") from None
-    raise InputError(f"{what} {path} is empty")
+    """The root element's tag of a well-formed XML file, read without keeping its tree (a
+    city's network is large): a malformed one is bad input here, which SUMO would reject
+    later with no message of its own."""
+    tag = None
+    with _reading(path, what) as f:
+        for event, elem in ET.iterparse(f, events=("start", "end")):
+            if tag is None:
+                tag = elem.tag
+            if event == "end":
+                elem.clear()
+    return tag
 
 
 def _time(opts: dict, name: str, default: str, source) -> float:
