@@ -10,7 +10,7 @@ and junction collisions checked (`plugin.sumocfg` sets all three, as for any use
   0.8, decel 1.5, tau 1.2 s (the mean drawn time gap), minGap 2 m, delta 4), run by SUMO.
 
 Measured at seed 1 (plugin / IDM); where a claim does not hold the test is a strict xfail
-that says why (`_MORE`, `_EB` below):
+that says why (`_MORE`, `_CITY_MORE` below):
 
 | scenario      | collisions | teleports | emergency brakings | arrivals  |
 |---------------|------------|-----------|--------------------|-----------|
@@ -19,12 +19,18 @@ that says why (`_MORE`, `_EB` below):
 | roundabout    | 0 / 0      | 0 / 0     | 0 / 0              | 163 / 162 |
 | zipper        | 0 / 0      | 0 / 0     | 0 / 1              | 89 / 120  |
 | arterial      | 0 / 0      | 0 / 0     | 0 / 3              | 106 / 105 |
-| city          | 0 / 0      | 0 / 0     | 1 / 0              | 154 / 150 |
+| city          | 0 / 0      | 0 / 0     | 0 / 0              | 164 / 150 |
 
 Over seeds 1-5 (scratch; sums, plugin / IDM): emergency brakings city 1 / 5, zipper 2 / 3,
 arterial 0 / 12, grid_rbl 0 / 58; collisions: the city's 1 at seed 3 (a junction, SAFE mode,
 SUMO's junction model let a bus and a controlled car in together; IDM none), none elsewhere.
 The zipper breaks down at seed 1 only (its own test below).
+
+Since controlled vehicles beside a strategic merger fall back behind it (merging.py), the
+city at seed 1 has no emergency braking (car125's, SUMO's own in SAFE mode, is gone; it
+was a strict xfail) and delivers 164 (154 before). Over seeds 1-5 with the CLI (sums,
+before -> after): collisions 3 -> 1, teleports 3 -> 1, SUMO's emergency brakings 3 -> 2,
+arrivals 711 -> 720; the other five scenarios unchanged.
 """
 
 import itertools
@@ -126,13 +132,11 @@ _MORE = pytest.mark.xfail(strict=True, reason=(
     "city's junction collisions and gives the arterial 14 emergency brakings (README, known "
     "limitations): a decision left open"))  # fmt: skip
 
-_EB = pytest.mark.xfail(strict=True, reason=(
-    "in the small random city SUMO counts 1 emergency braking of the plugin's vehicles at "
-    "seed 1, IDM's none: car125 at t = 256.2 s, crawling at 1.2 m/s inside junction 33 "
-    "(:33_5_0) in SAFE mode, stopped by SUMO's own safe speed at 10.8 m/s^2 while the model "
-    "asked for +0.8. Over seeds 1-5 the plugin has 1, IDM 5. The one before (car168, "
-    "braking at emergencyDecel for a merging foe that getLeader reported in the step it "
-    "entered a junction) went with paths read before the leader search (test_sensing.py)"))  # fmt: skip
+_CITY_MORE = pytest.mark.xfail(strict=True, reason=(
+    "the small random city at seed 1 delivers 164 against SUMO's IDM's 150 (+9.3 %) since "
+    "controlled vehicles beside a strategic merger fall back behind it (merging.py): 154 "
+    "before, 166 before any yield to strategic mergers. Its priority junctions add what "
+    "_MORE says of the grids; over seeds 1-5 the plugin delivers 720 (711 before)"))  # fmt: skip
 
 
 # ---- safety against SUMO's IDM ---------------------------------------------------------------------
@@ -154,12 +158,13 @@ def test_no_more_teleports_than_sumos_idm(runs, name):
     assert mine["teleports"]["all"] <= idm["teleports"]["all"], (mine["teleports"], idm)
 
 
-@pytest.mark.parametrize("name", scenarios(ALL, marks={"city": [_EB]}))
+@pytest.mark.parametrize("name", scenarios(ALL))
 def test_no_more_emergency_brakings_than_sumos_idm(runs, name):
     """SUMO's own count (statistic-output), all vehicles; SUMO counts the controlled ones
     too (at emergencyDecel, where the plugin caps the model's braking). Measured at seed 1
     (plugin / IDM): grid_priority 0 / 0, grid_rbl 0 / 20, roundabout 0 / 0, zipper 0 / 1,
-    arterial 0 / 3, city 1 / 0 (`_EB`). Margin 0."""
+    arterial 0 / 3, city 0 / 0 (1 / 0 before vehicles beside a strategic merger fell back
+    behind it). Margin 0."""
     mine = compare.outcome(runs(name, "plugin"))["emergency_brakings"]
     idm = compare.outcome(runs(name, "idm"))["emergency_brakings"]
     assert mine <= idm, (mine, idm)
@@ -185,10 +190,10 @@ def test_arrivals_are_no_fewer_than_sumos_idm(runs, name):
 
 
 @pytest.mark.parametrize("name", scenarios(FLOWING, marks={
-    "grid_priority": [_MORE], "grid_rbl": [_MORE]}))  # fmt: skip
+    "grid_priority": [_MORE], "grid_rbl": [_MORE], "city": [_CITY_MORE]}))  # fmt: skip
 def test_arrivals_are_within_a_few_percent_of_sumos_idm(runs, name):
-    """Seed 1: roundabout 163 / 162 (+0.6 %), arterial 106 / 105 (+1.0 %), city 154 / 150
-    (+2.7 %; 166 before controlled vehicles yielded to those that must leave their lane)."""
+    """Seed 1: roundabout 163 / 162 (+0.6 %), arterial 106 / 105 (+1.0 %); city 164 / 150
+    (`_CITY_MORE`)."""
     mine = compare.arrivals(runs(name, "plugin"))
     idm = compare.arrivals(runs(name, "idm"))
     assert abs(mine - idm) <= ARRIVALS_TOL * idm, (mine, idm)

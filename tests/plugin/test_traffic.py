@@ -261,3 +261,66 @@ def test_a_yield_brakes_no_harder_than_the_models_b_even_where_decel_allows_more
     assert out == [(0, "m")]
     assert a[0] == pytest.approx(-P.b) and v_next[0] == pytest.approx(15.0 - 0.1 * P.b)
     assert v_next[1] == 0.0
+
+
+def test_a_vehicle_beside_a_merger_falls_back_behind_it_at_b():
+    """Two controlled vehicles side by side, each needing the other's lane before the lane
+    end (a spider network, seed 1: car784 and car774 stood side by side at a light for 300 s
+    until SUMO teleported one of them). The one whose front is behind (getNeighbors' distance
+    <= 0, where the model has no value) brakes at b to fall back behind the merger; where
+    stopping at b from both speeds would not bring it behind (a merger standing beside it),
+    it is not a follower and drives on."""
+    from sumo_iidm.models import module, parameters
+    from sumo_iidm.plugin.merging import Merger, _followers, yield_to
+    from sumo_iidm.plugin.vehicles import Vehicles
+
+    P = parameters("2d-iidm", {}).kernel()
+    accelerations = module("2d-iidm").accelerations
+    V = Vehicles()
+    V.add("f", b=P.b, decel=4.5, d0=P.d0, min_gap=1.0, T=1.2)
+    v = np.array([7.7])
+    d = np.array([40.0])
+    v_max = np.full(1, P.v_max)
+
+    def acc(idx, v_, d_, dv_, vmax_):
+        return accelerations(v_[idx], d_[idx], dv_[idx], V["T"][idx], vmax_[idx], P)
+
+    a = np.array([0.3])
+    v_next = v + a * 0.1
+    out = yield_to({"f": Merger("m", -2.2, 4.8)}, V, v, d, v_max, a, v_next, acc,
+                   lambda m: 8.7, 0.1)  # fmt: skip
+    assert out == [(0, "m")]
+    assert a[0] == pytest.approx(-P.b) and v_next[0] == pytest.approx(7.7 - 0.1 * P.b)
+
+    class FakeVehicle:
+        def __init__(self, speeds):
+            self.speeds = speeds
+
+        def getRightFollowers(self, m):
+            return [("f", -3.2)]
+
+        def getSpeed(self, vid):
+            return self.speeds[vid]
+
+        def getLength(self, vid):
+            return 4.8
+
+    found = {}
+    _followers(FakeVehicle({"m": 8.7, "f": 7.7}), V, "m", 1, found, beside=True)  # right
+    assert found["f"].gap == pytest.approx(-2.2)
+    standing = FakeVehicle({"m": 0.0, "f": 7.7})  # a standing merger beside it: it passes
+    found = {}
+    _followers(standing, V, "m", 1, found, beside=True)
+    assert found == {}
+    # ... even where it could still drive 30 m: a standing merger may be held
+    _followers(standing, V, "m", 1, found, reach=30.0, beside=True)
+    assert found == {}
+    # a moving controlled merger that can still drive far enough (to its lane end or its
+    # leader, `reach`) that the follower stops behind where it gets to: the pair at the same
+    # speed (spider, seed 3: car93 beside car66 for three edges)
+    pair = FakeVehicle({"m": 7.7, "f": 7.7})
+    _followers(pair, V, "m", 1, found, reach=30.0, beside=True)
+    assert found["f"].vehicle == "m"
+    found = {}
+    _followers(pair, V, "m", 1, found, reach=10.0, beside=True)
+    assert found == {}

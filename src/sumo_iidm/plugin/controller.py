@@ -440,10 +440,15 @@ class Plugin(StepListener):
         if self._ending is None:
             self._ending = merging.ending_lanes(self.api)
         V = self.V
-        near = np.flatnonzero(V["lane_end_at"] - pos <= merging.STRATEGIC_M).tolist()
+        rest = V["lane_end_at"] - pos
+        near = np.flatnonzero(rest <= merging.BESIDE_M).tolist()
         if not self._ending and not near:
             return []
-        mergers = merging.find_mergers(self.api, self._ending, V, [V.ids[i] for i in near])
+        # how far each can still drive: to that end or to its leader (d, virtual ones too),
+        # less the model's standstill gap d0
+        reach = np.maximum(np.minimum(rest, d) - V["d0"], 0.0)
+        strategic = {V.ids[i]: (float(rest[i]), float(reach[i])) for i in near}
+        mergers = merging.find_mergers(self.api, self._ending, V, strategic)
         if not mergers:
             return []
         out = merging.yield_to(mergers, self.V, v, d, v_max, a, v_next, self._accelerations,

@@ -18,6 +18,19 @@ front of a vehicle that is braking by that braking alone (`getSecureGap`), and y
 vType's decel (4.5 m/s^2) let slower mergers in 7 m in front of the yielding car, which then
 braked at emergencyDecel (small random city, seeds 1-5: 9 of SUMO's emergency brakings at
 decel, 2 at b; IDM 5).
+
+A follower beside the merger (its front behind the merger's front: getNeighbors' distance
+<= 0, where the model has no value) brakes at b to fall back behind it, where braking at b
+stops it behind where the merger gets to (the merger's own stopping distance at b, or for a
+moving controlled strategic merger the nearer of its lane end and its leader, less d0);
+otherwise it passes.
+Only for strategic mergers not on an ending lane (the acceleration lanes' and lane drops'
+mergers are let in as before), from BESIDE_M before the lane end. Why: two controlled vehicles
+that each need the other's lane drove side by side, at the model's same speeds, for up to
+three edges and stood side by side at the lane end until SUMO teleported one of them
+("wrong lane"; spider network, seed 1: car784 and car774 at a light, seed 3: car93 and car66
+at a priority junction); SUMO's own lane-change model slows one of them down, which the
+plugin's FREE mode drops. Spider, seeds 1-5: "wrong lane" teleports 6 -> 0.
 """
 
 from typing import NamedTuple
@@ -28,6 +41,7 @@ from .vehicles import Vehicles
 
 BLINKER_RIGHT, BLINKER_LEFT = 1, 2  # bits of getSignals
 STRATEGIC_M = 50.0  # m before the end of a lane the route must leave
+BESIDE_M = 150.0  # m before it, for a follower beside the merger (falls back at b)
 
 
 class Merger(NamedTuple):
@@ -59,33 +73,54 @@ def ending_lanes(api) -> list[tuple[str, int]]:
     return out
 
 
-def find_mergers(api, ending, V: Vehicles, strategic=()) -> dict[str, Merger]:
+def find_mergers(api, ending, V: Vehicles, strategic=None) -> dict[str, Merger]:
     """Controlled follower -> the nearest `Merger` in front of it. `strategic`: controlled
-    vehicles near the end of a lane their route must leave, merging by either blinker."""
+    vehicles within BESIDE_M of the end of a lane their route must leave, merging by either
+    blinker -> (m to that end, m the vehicle can still drive: the nearer of that end and its
+    own gap). Between STRATEGIC_M and BESIDE_M only a vehicle beside such a merger yields."""
     vehicle, on_lane = api.vehicle, api.lane.getLastStepVehicleIDs
     out: dict[str, Merger] = {}
+    on_ending = set()
     for lane, blinker in ending:
         for m in on_lane(lane):
+            on_ending.add(m)
             if vehicle.getSignals(m) & blinker:
                 _followers(vehicle, V, m, blinker, out)
-    for m in strategic:
+    for m, (rest, reach) in (strategic or {}).items():
+        if m in on_ending:
+            continue  # an acceleration lane's or lane drop's merger: as above, not beside
         signals = vehicle.getSignals(m)
         for blinker in (BLINKER_LEFT, BLINKER_RIGHT):
             if signals & blinker:
-                _followers(vehicle, V, m, blinker, out)
+                _followers(vehicle, V, m, blinker, out, reach, rest > STRATEGIC_M, True)
     return out
 
 
-def _followers(vehicle, V: Vehicles, m: str, blinker: int, out: dict) -> None:
-    """The controlled followers of merger `m` on the side it signals, into `out`."""
+def _followers(vehicle, V: Vehicles, m: str, blinker: int, out: dict, reach: float = 0.0,
+               beside_only: bool = False, beside: bool = False) -> None:  # fmt: skip
+    """The controlled followers of merger `m` on the side it signals, into `out`. With
+    `beside`, a follower beside it (its front behind the merger's front) is one too where,
+    braking at b, it stops behind where the merger gets to: the merger's stopping distance
+    at b, or, while it moves, `reach` m. `beside_only`: no follower behind it."""
     side = vehicle.getLeftFollowers if blinker == BLINKER_LEFT else vehicle.getRightFollowers
-    min_gap = V.state["min_gap"]
+    min_gap, b = V.state["min_gap"], V.state["b"]
     for fid, dist in side(m):
         if fid not in V:
             continue
         # getNeighbors' distance excludes the follower's minGap, as getLeader's
         gap = dist + min_gap[V.slot[fid]]
-        if dist > 0 and (fid not in out or gap < out[fid].gap):
+        if dist <= 0:  # beside the merger
+            if not beside:
+                continue
+            v_m, v_f = vehicle.getSpeed(m), vehicle.getSpeed(fid)
+            b_f = b[V.slot[fid]]
+            # a standing merger may be held (a junction, its own queue): no reach then
+            ahead = max(reach if v_m > 0 else 0.0, v_m * v_m / (2.0 * b_f))
+            if dist + ahead - v_f * v_f / (2.0 * b_f) <= 0:
+                continue  # it cannot fall back behind the merger at b: it passes
+        elif beside_only:
+            continue
+        if fid not in out or gap < out[fid].gap:
             out[fid] = Merger(m, gap, vehicle.getLength(m))
 
 
@@ -114,7 +149,12 @@ def yield_to(mergers: dict[str, Merger], V: Vehicles, v, d, v_max, a, v_next, ac
     dv_m = np.zeros(n)
     d_m[idx] = gap - V["min_gap"][idx]
     dv_m[idx] = np.array([speed(m.vehicle) for m in ahead]) - v[idx]
-    a_m = np.maximum(accelerations(idx, v, d_m, dv_m, v_max), -V["b"][idx])
+    # Beside the merger (d_m <= 0, where the model has no value): fall back behind it at b.
+    beside = d_m[idx] <= 0.0
+    a_m = np.full(idx.size, -np.inf)
+    if not beside.all():
+        a_m[~beside] = accelerations(idx[~beside], v, d_m, dv_m, v_max)
+    a_m = np.maximum(a_m, -V["b"][idx])
     v_m = np.maximum(v[idx] + a_m * dt, 0.0)
     use = v_m < v_next[idx]
     pick = idx[use]
