@@ -5,6 +5,7 @@
   leaves the previous file (or none), never a partial one. The rename replaces a symlink at
   `path` instead of writing through it. Temporary names are unique, so writers in
   different processes never share one.
+- `write_xml(root, path)`: an element tree as an XML file, by `atomic_write`.
 - `open_new(path)`: a file that is written as it grows (an XML log): an existing file or
   symlink at `path` is removed first, and the new one is created exclusively, refusing to
   follow a symlink that appears in between.
@@ -18,6 +19,7 @@ import fcntl
 import os
 import shutil
 import tempfile
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 from .errors import InputError
@@ -68,6 +70,14 @@ def atomic_write(path, data: str | bytes) -> None:
     raw = data.encode("utf-8") if isinstance(data, str) else data
     with atomic_path(path) as tmp:
         tmp.write_bytes(raw)
+
+
+def write_xml(root, path) -> Path:
+    """An ElementTree element as an XML file at `path` (its directory made), atomically."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write(path, ET.tostring(root, encoding="unicode", xml_declaration=True))
+    return path
 
 
 def atomic_copy(src, dst) -> None:

@@ -283,6 +283,8 @@ def test_a_vehicle_beside_a_merger_falls_back_behind_it_at_b():
     v_max = np.full(1, P.v_max)
 
     def acc(idx, v_, d_, dv_, vmax_):
+        # the model is never evaluated at a gap where it has no value
+        assert (d_[idx] > 0).all(), d_[idx]
         return accelerations(v_[idx], d_[idx], dv_[idx], V["T"][idx], vmax_[idx], P)
 
     a = np.array([0.3])

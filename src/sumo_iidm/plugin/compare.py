@@ -186,12 +186,6 @@ def _set_model(root: ET.Element, chosen: set, cf: str, attrs: dict) -> set:
     return done
 
 
-def _write_xml(root: ET.Element, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    io.atomic_write(path, ET.tostring(root, encoding="unicode", xml_declaration=True))
-    return path
-
-
 def variant(inputs: Inputs, directory: Path, vtypes: list[str], cf: str | None = None,
             attrs: dict | None = None) -> Path:  # fmt: skip
     """A copy of the user's config in `directory` (inputs by absolute path, `ADDED_OUTPUTS`
@@ -209,14 +203,14 @@ def variant(inputs: Inputs, directory: Path, vtypes: list[str], cf: str | None =
                 hit = _set_model(tree, chosen, cf, attrs or {})
                 if hit:
                     name = f"{option[0]}{k}_{sumocfg.plain_name(p)}"
-                    paths[k] = _write_xml(tree, directory / "inputs" / name)
+                    paths[k] = io.write_xml(tree, directory / "inputs" / name)
                     left -= hit
         if left:  # SUMO's default vTypes, which no file declares: declare them
             extra = ET.Element("additional")
             for vid in sorted(left):
                 _set_model(ET.SubElement(extra, "vType", id=vid), {vid}, cf, attrs or {})
-            files["additional-files"].insert(0, _write_xml(extra,
-                                                           directory / "inputs" / "defaults.add.xml"))
+            defaults = io.write_xml(extra, directory / "inputs" / "defaults.add.xml")
+            files["additional-files"].insert(0, defaults)
     values = {e.tag: e for e in root.iter() if e.get("value") is not None}
     base = inputs.config.parent
     for option in _INPUTS:
@@ -232,7 +226,7 @@ def variant(inputs: Inputs, directory: Path, vtypes: list[str], cf: str | None =
     for option, name in ADDED_OUTPUTS.items():
         if option not in values:
             ET.SubElement(_section(root, "output"), option, value=name)
-    return _write_xml(root, directory / "scenario.sumocfg")
+    return io.write_xml(root, directory / "scenario.sumocfg")
 
 
 def _section(root: ET.Element, tag: str) -> ET.Element:

@@ -92,11 +92,12 @@ def find_mergers(api, ending, V: Vehicles, strategic=None) -> dict[str, Merger]:
         signals = vehicle.getSignals(m)
         for blinker in (BLINKER_LEFT, BLINKER_RIGHT):
             if signals & blinker:
-                _followers(vehicle, V, m, blinker, out, reach, rest > STRATEGIC_M, True)
+                _followers(vehicle, V, m, blinker, out, reach=reach,
+                           beside_only=rest > STRATEGIC_M, beside=True)
     return out
 
 
-def _followers(vehicle, V: Vehicles, m: str, blinker: int, out: dict, reach: float = 0.0,
+def _followers(vehicle, V: Vehicles, m: str, blinker: int, out: dict, *, reach: float = 0.0,
                beside_only: bool = False, beside: bool = False) -> None:  # fmt: skip
     """The controlled followers of merger `m` on the side it signals, into `out`. With
     `beside`, a follower beside it (its front behind the merger's front) is one too where,

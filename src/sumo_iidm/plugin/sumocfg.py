@@ -189,13 +189,6 @@ def _is_true(text: str | None) -> bool:
     return (text or "").strip().lower() in ("true", "1", "yes", "on", "x")
 
 
-def _write_xml(root: ET.Element, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with io.atomic_path(path) as tmp:
-        ET.ElementTree(root).write(tmp, encoding="unicode", xml_declaration=True)
-    return path
-
-
 def _override_flows(route_files: list[Path], flows: dict, inputs: Path) -> list[Path]:
     """Copies of the route files that define the flows, with their rates set (veh/h)."""
     todo = dict(flows)
@@ -211,7 +204,7 @@ def _override_flows(route_files: list[Path], flows: dict, inputs: Path) -> list[
                 flow.attrib.pop(attr, None)
             flow.set("vehsPerHour", repr(float(rate)))
             hit = True
-        out.append(_write_xml(root, inputs / plain_name(path)) if hit else path)
+        out.append(io.write_xml(root, inputs / plain_name(path)) if hit else path)
     if todo:
         raise InputError(f"--flow: no flow {', '.join(sorted(todo))} in the route files")
     return out
@@ -228,7 +221,7 @@ def _redirect_additionals(paths: list[Path], outputs: Path, inputs: Path) -> lis
                 if e.get("file"):
                     e.set("file", str(outputs / Path(e.get("file")).name))
                     hit = True
-        out.append(_write_xml(root, inputs / plain_name(path)) if hit else path)
+        out.append(io.write_xml(root, inputs / plain_name(path)) if hit else path)
     return out
 
 
