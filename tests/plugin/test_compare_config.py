@@ -224,3 +224,14 @@ def test_an_interval_without_vehicles_has_no_speed(tmp_path):
     assert got["flow_veh_h"] == pytest.approx(90.0)
     assert got["occupancy_pct"] == pytest.approx(2.0)
     assert got["speed_kmh"] == pytest.approx(36.0)  # 10 m/s, the empty interval left out
+
+
+def test_report_cells_keep_significant_digits_and_never_an_exponent():
+    """A run's 3,363 arrivals read "3363" in report.md, not "3.36e+03"; small means keep
+    three significant digits and spreads two."""
+    nan = float("nan")
+    assert compare._cell(3363.0, nan) == "3363"
+    assert compare._cell(3363.0, 150.4) == "3363 ± 150"
+    assert compare._cell(93.13, 2.345) == "93.1 ± 2.3"
+    assert compare._cell(0.01234, 0.0041) == "0.0123 ± 0.0041"
+    assert compare._cell(nan, 1.0) == "–"

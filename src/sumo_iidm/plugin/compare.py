@@ -535,7 +535,12 @@ def _seed_text(seeds) -> str:
 def _cell(mean, sd) -> str:
     if not math.isfinite(mean):
         return "–"
-    return f"{mean:.3g}" if not math.isfinite(sd) else f"{mean:.3g} ± {sd:.2g}"
+    return _digits(mean, 3) if not math.isfinite(sd) else f"{_digits(mean, 3)} ± {_digits(sd, 2)}"
+
+
+def _digits(x: float, n: int) -> str:
+    """`x` to `n` significant digits, and whole numbers beyond them: 3363, not 3.36e+03."""
+    return f"{x:.0f}" if abs(x) >= 10**n else f"{x:.{n}g}"
 
 
 def _md_table(table, columns: dict, keys: list[str]) -> list[str]:
