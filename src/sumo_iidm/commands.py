@@ -71,6 +71,8 @@ def register(sub) -> None:
     p.add_argument("--workers", type=int, default=2, help="with -c: Dask worker processes")
     p.add_argument("--override-step", action="store_true",
                    help="with -c: " + plugin_command.OVERRIDE_STEP_HELP)
+    p.add_argument("--plan-decel", choices=plugin_command.PLAN_DECEL, default="vtype",
+                   help="with -c, for the plugin's models: " + plugin_command.PLAN_DECEL_HELP)
     p.add_argument(
         "--models",
         default="2d-iidm,2d-idm,sumo-krauss,sumo-idm",
@@ -116,9 +118,9 @@ def _compare(args) -> int:
 
         return command(args)
     if (args.vtype or args.match_params or args.end is not None or args.seeds != "1"
-            or args.override_step):
-        raise InputError("--vtype, --seeds, --match-params, --end and --override-step go with "
-                         "-c USER.sumocfg")
+            or args.override_step or args.plan_decel != "vtype"):
+        raise InputError("--vtype, --seeds, --match-params, --end, --override-step and "
+                         "--plan-decel go with -c USER.sumocfg")
     from .compare import compare, parse_models
 
     models = parse_models(args.models)

@@ -235,3 +235,19 @@ def test_report_cells_keep_significant_digits_and_never_an_exponent():
     assert compare._cell(93.13, 2.345) == "93.1 ± 2.3"
     assert compare._cell(0.01234, 0.0041) == "0.0123 ± 0.0041"
     assert compare._cell(nan, 1.0) == "–"
+
+
+def test_plan_decel_reaches_the_plugins_runs_and_is_checked(zipper, tmp_path):
+    """`--plan-decel b` is the plugin's (its runs say so in report.md's model table), and a
+    value other than vtype or b is refused by name before anything runs."""
+    from sumo_iidm.errors import InputError
+
+    p = compare.plan(zipper.config, ["private"], "2d-iidm,krauss", "1", tmp_path / "out",
+                     plan_decel="b")  # fmt: skip
+    assert p.plan_decel == "b"
+    assert "decel = b" in compare.how(p, "2d-iidm")
+    assert "decel = b" not in compare.how(p, "krauss")
+    with pytest.raises(InputError, match="--plan-decel"):
+        compare.plan(zipper.config, ["private"], "2d-iidm", "1", tmp_path / "out",
+                     plan_decel="comfortable")  # fmt: skip
+    assert not (tmp_path / "out").exists()

@@ -105,3 +105,50 @@ def test_a_vtype_driven_for_a_share_keeps_its_settings_for_sumos_own_vehicles(
         for m in members:
             assert (vtype.getTau(m), vtype.getMinGap(m), vtype.getAccel(m)) == original[m]
     assert own >= 5 and sumo >= 5, (own, sumo)
+
+
+@pytest.mark.parametrize("share", [1.0, 0.5], ids=["whole", "share"])
+def test_plan_decel_b_gives_the_controlled_vehicles_the_models_b_and_detach_takes_it_back(
+    grid, sumo_simulation, share
+):
+    """`plan_decel="b"`: SUMO plans the controlled vehicles' stops (and the plugin's own
+    checks at decel, V["decel"]) with the model's b, 1.5 m/s², instead of the members'
+    own decel; SUMO's own vehicles of a shared vType keep theirs; detach() gives the vTypes
+    their decel back. The default keeps the vType's decel (the first run below)."""
+    from sumo_iidm.errors import InputError
+    from sumo_iidm.plugin import Plugin
+
+    checked = 0
+    original = {}  # the members' decel, read where the plugin leaves it as it is
+    for plan in ("vtype", "b"):
+        with sumo_simulation(_args(grid, 60.0), seed=1, vtypes={"private": f"2d-iidm:{share}"},
+                             plan_decel=plan) as (api, plugin):  # fmt: skip
+            V, vehicle, vtype = plugin.V, api.vehicle, api.vehicletype
+            members = plugin.distributions["private"]
+            b = V.groups[0].params.b
+            if plan == "vtype":
+                original = {m: vtype.getDecel(m) for m in members}
+            assert all(d > b + 1.0 for d in original.values()), original
+            while api.simulation.getTime() < 60.0:
+                api.simulationStep()
+                plugin.step()
+            for vid in vehicle.getIDList():
+                m = vehicle.getTypeID(vid).split("@")[0]
+                if m not in members:
+                    continue  # a bus
+                # b for the controlled ones; SUMO's own keep their member's decel (a
+                # wholly driven member has none of SUMO's own)
+                want = b if plan == "b" and (vid in V or share == 1.0) else original[m]
+                assert vehicle.getDecel(vid) == pytest.approx(want), (plan, vid)
+                if vid in V:
+                    assert V["decel"][V.ids.index(vid)] == pytest.approx(want)
+                    checked += 1
+            for m in members:
+                assert vtype.getDecel(m) == pytest.approx(
+                    b if plan == "b" and share == 1.0 else original[m]
+                )
+            plugin.detach()
+            assert {m: vtype.getDecel(m) for m in members} == original
+    assert checked >= 10, checked
+    with pytest.raises(InputError, match="plan_decel"):
+        Plugin(api=None, plan_decel="comfortable")

@@ -5,9 +5,13 @@ from pathlib import Path
 from ..errors import InputError
 from .assign import parse_mapping, parse_settings
 from .controller import DEFAULT_LOOKAHEAD, RIGHT_OF_WAY
+from .vtype_settings import PLAN_DECEL
 
 OVERRIDE_STEP_HELP = ("run a config that names another step length at 0.1 s, the models' step "
                       "(SUMO's models of the other vehicles then step at 0.1 s too)")
+PLAN_DECEL_HELP = ("the decel SUMO plans the controlled vehicles' stops for junctions and "
+                   "lights, and checks their insertion, with: their vType's own (vtype, the "
+                   "default) or the model's b (b, as --match-params gives SUMO's models)")
 
 
 def register(sub) -> None:
@@ -58,6 +62,7 @@ def register(sub) -> None:
                    help="where SUMO's safe speed (right of way, lights, foes) caps the model's: "
                         "near junctions with foes (default), everywhere, or nowhere (the "
                         "model ignores right of way; for comparison only)")  # fmt: skip
+    p.add_argument("--plan-decel", choices=PLAN_DECEL, default="vtype", help=PLAN_DECEL_HELP)
     p.add_argument("--no-cooperate", action="store_true",
                    help="controlled vehicles do not slow down for vehicles merging from an "
                         "ending lane (acceleration lane, lane drop)")  # fmt: skip
@@ -127,6 +132,7 @@ def _handle(args) -> int:
         lookahead=args.lookahead,
         cooperate=not args.no_cooperate,
         right_of_way=args.right_of_way,
+        plan_decel=args.plan_decel,
     )
     models = ", ".join(sorted({v["model"] for v in s["vtypes"].values()}))
     print(

@@ -40,6 +40,7 @@ from .. import io
 from ..errors import InputError
 from ..models import MODELS, parameters
 from . import sumocfg
+from .vtype_settings import PLAN_DECEL
 
 SUMO_CF = {"krauss": "Krauss", "idm": "IDM", "eidm": "EIDM", "bkerner": "BKerner"}
 OURS = tuple(m for m in MODELS if m not in SUMO_CF)  # the package's own "idm" is SUMO's here
@@ -287,13 +288,15 @@ class Plan:
     match_params: bool = False
     end: float | None = None
     override_step: bool = False  # a config's other step length runs at 0.1 s, for every model
+    plan_decel: str = "vtype"  # the plugin's (vtype_settings.PLAN_DECEL)
 
     def run_dir(self, model: str, seed: int) -> Path:
         return self.out / "runs" / model / f"seed-{seed}"
 
 
 def plan(config, vtypes: list[str], models: str, seeds: str, out, match_params: bool = False,
-         end: float | None = None, override_step: bool = False) -> Plan:  # fmt: skip
+         end: float | None = None, override_step: bool = False,
+         plan_decel: str = "vtype") -> Plan:  # fmt: skip
     """Check everything the command line names; bad input raises InputError."""
     if not vtypes:
         raise InputError("-c needs --vtype TYPE (a vType or vTypeDistribution of the config)")
@@ -301,16 +304,20 @@ def plan(config, vtypes: list[str], models: str, seeds: str, out, match_params: 
     seed_list = parse_seeds(seeds)
     if end is not None and not (end > 0 and math.isfinite(end)):
         raise InputError(f"--end must be a positive number of seconds (got {end})")
+    if plan_decel not in PLAN_DECEL:
+        raise InputError(f"--plan-decel must be one of {', '.join(PLAN_DECEL)} (got {plan_decel!r})")
     inputs = read_inputs(config)
     chosen = members(inputs, vtypes)
     return Plan(inputs, tuple(vtypes), tuple(chosen), tuple(names), tuple(seed_list),
-                Path(out).resolve(), bool(match_params), end, bool(override_step))  # fmt: skip
+                Path(out).resolve(), bool(match_params), end, bool(override_step),
+                plan_decel)  # fmt: skip
 
 
 def how(p: Plan, model: str) -> str:
     """How `model` drives the chosen vTypes, in words."""
     if model in OURS:
-        return f"the plugin ({model})"
+        decel = ", SUMO plans with decel = b (`--plan-decel b`)" if p.plan_decel == "b" else ""
+        return f"the plugin ({model}){decel}"
     attrs = ", ".join(f"{k}={v}" for k, v in sorted(_attrs(p, model).items()))
     return f'SUMO, carFollowModel="{SUMO_CF[model]}"' + (f", {attrs}" if attrs else "")
 
@@ -348,7 +355,7 @@ def run_one(p: Plan, model: str, seed: int) -> dict:
             req = sumocfg.Request(str(cfg), run_dir, mapping=mapping, seed=seed, end=p.end,
                                   redirect=True, override_step=p.override_step)  # fmt: skip
         with _quiet():
-            summary = run(req)
+            summary = run(req, plan_decel="vtype" if model in SUMO_CF else p.plan_decel)
     except (InputError, RunError) as err:
         return {**row, "complete": False, "reason": str(err),
                 "wall_s": round(time.perf_counter() - t0, 3)}  # fmt: skip
@@ -678,7 +685,7 @@ def command(args) -> int:
     if args.overrides or args.seed is not None:
         raise InputError("with -c, give seeds as --seeds and no --set (that is for TOML scenarios)")
     p = plan(args.config, args.vtype, args.models, args.seeds, args.out, args.match_params,
-             args.end, args.override_step)  # fmt: skip
+             args.end, args.override_step, args.plan_decel)  # fmt: skip
     rows = compare(p, workers=args.workers)
     _detectors, models = _read_back(p)
     for _, r in models.iterrows():

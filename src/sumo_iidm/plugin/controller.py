@@ -65,6 +65,7 @@ from .ahead import Ahead
 from .assign import Assignment, choices, per_vtype
 from .constraints import FREE_MODE, RIGHT_OF_WAY, SAFE_MODE  # noqa: F401 (re-exported)
 from .membership import Membership
+from .vtype_settings import PLAN_DECEL
 from .zones import Rubberneck, Zones
 
 DT = 0.1  # s: the models are defined at this step (the paper's)
@@ -127,6 +128,9 @@ class Plugin(StepListener):
         foes, the default), "everywhere" (SAFE mode always), "none" (FREE mode always: the
         model ignores right of way, lights and foes; for comparison only).
     distributions: vTypeDistribution -> member vTypes; read from the loaded files if None.
+    plan_decel: the decel SUMO plans the controlled vehicles' stops for junctions and lights
+        with, and checks their insertion with: "vtype" (their vType's own, the default) or
+        "b" (the model's b).
     """
 
     def __init__(
@@ -140,6 +144,7 @@ class Plugin(StepListener):
         cooperate: bool = True,
         right_of_way: str = "junctions",
         distributions: dict[str, list[str]] | None = None,
+        plan_decel: str = "vtype",
     ):
         if api is None:
             import libsumo as api
@@ -151,8 +156,13 @@ class Plugin(StepListener):
             raise InputError(
                 f"right_of_way must be one of {', '.join(RIGHT_OF_WAY)} (got {right_of_way!r})"
             )
+        if plan_decel not in PLAN_DECEL:
+            raise InputError(
+                f"plan_decel must be one of {', '.join(PLAN_DECEL)} (got {plan_decel!r})"
+            )
         self.api = api
         self.seed = seed
+        self.plan_decel = plan_decel
         if distributions is None:
             from .sumocfg import loaded_distributions
 
@@ -167,7 +177,7 @@ class Plugin(StepListener):
         self.members = Membership(
             api, seed, per_vtype(choices(vtypes), self.distributions),
             per_vtype({k: dict(v) for k, v in (settings or {}).items()}, self.distributions),
-            self.counts, self.dt,
+            self.counts, self.dt, plan_decel,
         )  # fmt: skip
         self.V = self.members.V
         self.warnings = self.members.warnings

@@ -42,8 +42,9 @@ class Group:
     47,348 and 33 (SUMO's IDM with the model's parameters in their place: 31).
     """
 
-    def __init__(self, assignment: Assignment):
+    def __init__(self, assignment: Assignment, decel: float | None = None):
         self.assignment = assignment
+        self.decel = decel  # SUMO's decel for its vehicles; None: their vType's own
         self.module = assignment.module
         self.params = assignment.params
         self.P = P = assignment.P
@@ -69,11 +70,14 @@ class Membership:
     """The controlled vehicles `V` and the vTypes' assignments.
 
     choices: vType -> assign.Choice (distributions already expanded); settings: vType ->
-    {parameter: value}; `counts` (accounting.Counts) gets the vehicles and vTypes taken.
+    {parameter: value}; `counts` (accounting.Counts) gets the vehicles and vTypes taken;
+    plan_decel: one of vtype_settings.PLAN_DECEL.
     """
 
-    def __init__(self, api, seed: int, choices: dict, settings: dict, counts, dt: float):
+    def __init__(self, api, seed: int, choices: dict, settings: dict, counts, dt: float,
+                 plan_decel: str = "vtype"):  # fmt: skip
         self.api = api
+        self.plan_decel = plan_decel
         self.seed = seed
         self.choices = choices
         self.settings = settings
@@ -105,7 +109,7 @@ class Membership:
                      None)  # fmt: skip
             if g is None:
                 g = len(groups)
-                groups.append(Group(a))
+                groups.append(Group(a, a.params.b if self.plan_decel == "b" else None))
             share = choice.share if choice is not None else 1.0
             self.counts.per_vtype.setdefault(vtype, 0)
             self._saved[vtype] = vtype_settings.saved(self.api, vtype)

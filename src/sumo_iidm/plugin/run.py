@@ -42,15 +42,16 @@ def run(
     lookahead: float = DEFAULT_LOOKAHEAD,
     cooperate: bool = True,
     right_of_way: str = "junctions",
+    plan_decel: str = "vtype",
 ) -> dict:
     """Run the scenario of `req` to its end with the plugin; return the summary."""
     out = Path(req.out)
     with open_directory(out):  # one run per directory
-        return _run(req, out, gui, rubberneck, lookahead, cooperate, right_of_way)
+        return _run(req, out, gui, rubberneck, lookahead, cooperate, right_of_way, plan_decel)
 
 
 def _run(req, out: Path, gui: bool, rubberneck, lookahead: float, cooperate: bool,
-         right_of_way: str) -> dict:  # fmt: skip
+         right_of_way: str, plan_decel: str) -> dict:  # fmt: skip
     for name in OUTPUTS:
         io.remove(out / name)
     wall0 = time.perf_counter()
@@ -64,6 +65,7 @@ def _run(req, out: Path, gui: bool, rubberneck, lookahead: float, cooperate: boo
         "lookahead_m": lookahead,
         "cooperate": cooperate,
         "right_of_way": right_of_way,
+        "plan_decel": plan_decel,
         "rubberneck": [vars(z) for z in rubberneck],
         "vtypes": {
             t: {"model": a.model, "share": res.shares[t], "params": vars(a.params)}
@@ -90,7 +92,8 @@ def _run(req, out: Path, gui: bool, rubberneck, lookahead: float, cooperate: boo
         settings = req.settings  # by vType or distribution: the plugin expands them
         plugin = Plugin(api, seed=req.seed or 0, vtypes=mapping, settings=settings,
                         rubberneck=rubberneck, lookahead=lookahead, cooperate=cooperate,
-                        right_of_way=right_of_way, distributions=res.distributions)  # fmt: skip
+                        right_of_way=right_of_way, distributions=res.distributions,
+                        plan_decel=plan_decel)  # fmt: skip
         # "everywhere" where the config turns on SUMO's sublane model (Plugin.modes)
         summary["right_of_way_applied"] = plugin.modes
         sim = api.simulation

@@ -24,6 +24,12 @@ from typing import NamedTuple
 # drives into on its own.
 MIN_GAP_FRACTION = 0.5
 
+# The decel SUMO plans the controlled vehicles' stops for junctions and lights, and checks
+# their insertion, with: "vtype" keeps the vType's own, "b" gives it the model's b (as
+# `compare --match-params` gives SUMO's models). Measured, both ways, in README (Known
+# limitations): which is the default is an open decision.
+PLAN_DECEL = ("vtype", "b")
+
 
 @contextmanager
 def speed_factor_kept(vehicle, vid: str):
@@ -46,6 +52,10 @@ def settings(setter, target: str, group) -> None:
     # SUMO plans junction crossings (when it arrives at a link, when it has left it) with
     # the vehicle's accel: the model's, so that foes are let go by what it will do.
     setter.setAccel(target, group.params.a_max)
+    # decel: SUMO plans stops for junctions and lights, and checks insertions, with it. The
+    # vType's own unless the plugin was asked to plan with the model's b (PLAN_DECEL).
+    if group.decel is not None:
+        setter.setDecel(target, group.decel)
 
 
 class Saved(NamedTuple):
@@ -54,12 +64,13 @@ class Saved(NamedTuple):
     min_gap: float
     tau: float
     accel: float
+    decel: float
     action_step_length: float
 
 
 def saved(api, vtype: str) -> Saved:
     vt = api.vehicletype
-    return Saved(vt.getMinGap(vtype), vt.getTau(vtype), vt.getAccel(vtype),
+    return Saved(vt.getMinGap(vtype), vt.getTau(vtype), vt.getAccel(vtype), vt.getDecel(vtype),
                  vt.getActionStepLength(vtype))  # fmt: skip
 
 
@@ -69,6 +80,7 @@ def restore(api, vtype: str, values: Saved) -> None:
     vt.setMinGap(vtype, values.min_gap)
     vt.setTau(vtype, values.tau)
     vt.setAccel(vtype, values.accel)
+    vt.setDecel(vtype, values.decel)
     vt.setActionStepLength(vtype, values.action_step_length, True)
 
 
