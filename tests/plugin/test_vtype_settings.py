@@ -32,6 +32,15 @@ def _args(city, end_s: float) -> list[str]:
             "--collision.check-junctions", "true", "--seed", "1", "--end", repr(end_s)]  # fmt: skip
 
 
+def _members_on_road(vehicle, members):
+    """(vehicle id, its member vType) of the distribution's vehicles on the road (not the
+    buses); a vehicle with a copy of its vType ("m@vid") counts as its member's."""
+    for vid in vehicle.getIDList():
+        m = vehicle.getTypeID(vid).split("@")[0]
+        if m in members:
+            yield vid, m
+
+
 def test_a_wholly_driven_vtype_carries_the_settings_and_only_safe_vehicles_get_own_types(
     grid, sumo_simulation
 ):
@@ -89,10 +98,7 @@ def test_a_vtype_driven_for_a_share_keeps_its_settings_for_sumos_own_vehicles(
         while api.simulation.getTime() < 150.0:
             plugin.step()
             api.simulationStep()
-        for vid in vehicle.getIDList():
-            m = vehicle.getTypeID(vid).split("@")[0]
-            if m not in members:
-                continue  # a bus
+        for vid, m in _members_on_road(vehicle, members):
             if vid in V:
                 assert vehicle.getMinGap(vid) == MIN_GAP_FRACTION * group.params.d0
                 assert vehicle.getAccel(vid) == group.params.a_max
@@ -132,10 +138,7 @@ def test_plan_decel_b_gives_the_controlled_vehicles_the_models_b_and_detach_take
             while api.simulation.getTime() < 60.0:
                 api.simulationStep()
                 plugin.step()
-            for vid in vehicle.getIDList():
-                m = vehicle.getTypeID(vid).split("@")[0]
-                if m not in members:
-                    continue  # a bus
+            for vid, m in _members_on_road(vehicle, members):
                 # b for the controlled ones; SUMO's own keep their member's decel (a
                 # wholly driven member has none of SUMO's own)
                 want = b if plan == "b" and (vid in V or share == 1.0) else original[m]
