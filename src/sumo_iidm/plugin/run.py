@@ -12,6 +12,7 @@ import contextlib
 import math
 import time
 from pathlib import Path
+from typing import NamedTuple
 
 from .. import io
 from ..errors import InputError, RunError
@@ -46,12 +47,22 @@ def run(
 ) -> dict:
     """Run the scenario of `req` to its end with the plugin; return the summary."""
     out = Path(req.out)
+    options = Options(tuple(rubberneck), lookahead, cooperate, right_of_way, plan_decel)
     with open_directory(out):  # one run per directory
-        return _run(req, out, gui, rubberneck, lookahead, cooperate, right_of_way, plan_decel)
+        return _run(req, out, gui, options)
 
 
-def _run(req, out: Path, gui: bool, rubberneck, lookahead: float, cooperate: bool,
-         right_of_way: str, plan_decel: str) -> dict:  # fmt: skip
+class Options(NamedTuple):
+    """The Plugin's options of one run (controller.Plugin says what each does)."""
+
+    rubberneck: tuple
+    lookahead: float
+    cooperate: bool
+    right_of_way: str
+    plan_decel: str
+
+
+def _run(req, out: Path, gui: bool, opts: Options) -> dict:
     for name in OUTPUTS:
         io.remove(out / name)
     wall0 = time.perf_counter()
@@ -62,11 +73,11 @@ def _run(req, out: Path, gui: bool, rubberneck, lookahead: float, cooperate: boo
         "config": str(res.source),
         "sumocfg": "run.sumocfg",
         "seed": req.seed,
-        "lookahead_m": lookahead,
-        "cooperate": cooperate,
-        "right_of_way": right_of_way,
-        "plan_decel": plan_decel,
-        "rubberneck": [vars(z) for z in rubberneck],
+        "lookahead_m": opts.lookahead,
+        "cooperate": opts.cooperate,
+        "right_of_way": opts.right_of_way,
+        "plan_decel": opts.plan_decel,
+        "rubberneck": [vars(z) for z in opts.rubberneck],
         "vtypes": {
             t: {"model": a.model, "share": res.shares[t], "params": vars(a.params)}
             for t, a in res.assignments.items()
@@ -91,9 +102,7 @@ def _run(req, out: Path, gui: bool, rubberneck, lookahead: float, cooperate: boo
         mapping = {t: Choice(a.model, res.shares[t]) for t, a in res.assignments.items()}
         settings = req.settings  # by vType or distribution: the plugin expands them
         plugin = Plugin(api, seed=req.seed or 0, vtypes=mapping, settings=settings,
-                        rubberneck=rubberneck, lookahead=lookahead, cooperate=cooperate,
-                        right_of_way=right_of_way, distributions=res.distributions,
-                        plan_decel=plan_decel)  # fmt: skip
+                        distributions=res.distributions, **opts._asdict())  # fmt: skip
         # "everywhere" where the config turns on SUMO's sublane model (Plugin.modes)
         summary["right_of_way_applied"] = plugin.modes
         sim = api.simulation
