@@ -61,6 +61,26 @@ def test_a_run_completes_and_reports_what_it_controlled(tmp_path, capsys):
 
 
 
+def _strict(name):
+    raise ValueError(f"summary.json holds {name}, which strict JSON has not")
+
+
+def test_summary_json_is_strict_json_with_a_zone_to_the_lanes_end_and_the_options(
+    tmp_path, capsys
+):
+    """A rubbernecking zone without START:END runs to the lane's end: summary.json writes
+    its end_m as null, not Infinity (which jq and JavaScript reject), and records the
+    run's options."""
+    cfg = scenario(tmp_path, end=10)
+    code, err = run_cli(capsys, "-c", cfg, "--rubberneck", "m1:0.1:0.3", "--plan-decel", "b",
+                        "--out", tmp_path / "out")  # fmt: skip
+    assert code == 0, err
+    s = json.loads((tmp_path / "out" / "summary.json").read_text(), parse_constant=_strict)
+    assert s["rubberneck"] == [{"edge": "m1", "gamma": 0.1, "phi": 0.3, "start_m": 0.0,
+                                "end_m": None}]  # fmt: skip
+    assert s["plan_decel"] == "b" and s["right_of_way"] == "junctions" and s["cooperate"]
+
+
 def test_a_config_with_another_step_runs_at_the_models_step_only_when_asked(tmp_path, capsys):
     """A config naming 1 s is refused, the message naming the way out; with
     --override-step it runs at 0.1 s, every vehicle, and the summary says so."""

@@ -62,6 +62,12 @@ class Options(NamedTuple):
     plan_decel: str
 
 
+def _zone(z) -> dict:
+    """A rubbernecking zone for summary.json: a zone to the lane's end has end_m null
+    (strict JSON has no Infinity)."""
+    return {**vars(z), "end_m": z.end_m if math.isfinite(z.end_m) else None}
+
+
 def _run(req, out: Path, gui: bool, opts: Options) -> dict:
     for name in OUTPUTS:
         io.remove(out / name)
@@ -77,7 +83,7 @@ def _run(req, out: Path, gui: bool, opts: Options) -> dict:
         "cooperate": opts.cooperate,
         "right_of_way": opts.right_of_way,
         "plan_decel": opts.plan_decel,
-        "rubberneck": [vars(z) for z in opts.rubberneck],
+        "rubberneck": [_zone(z) for z in opts.rubberneck],
         "vtypes": {
             t: {"model": a.model, "share": res.shares[t], "params": vars(a.params)}
             for t, a in res.assignments.items()
