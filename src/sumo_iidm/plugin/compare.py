@@ -40,7 +40,7 @@ from .. import io
 from ..errors import InputError
 from ..models import MODELS, parameters
 from . import sumocfg
-from .vtype_settings import PLAN_DECEL
+from .vtype_settings import check_plan_decel
 
 SUMO_CF = {"krauss": "Krauss", "idm": "IDM", "eidm": "EIDM", "bkerner": "BKerner"}
 OURS = tuple(m for m in MODELS if m not in SUMO_CF)  # the package's own "idm" is SUMO's here
@@ -304,8 +304,7 @@ def plan(config, vtypes: list[str], models: str, seeds: str, out, match_params: 
     seed_list = parse_seeds(seeds)
     if end is not None and not (end > 0 and math.isfinite(end)):
         raise InputError(f"--end must be a positive number of seconds (got {end})")
-    if plan_decel not in PLAN_DECEL:
-        raise InputError(f"--plan-decel must be one of {', '.join(PLAN_DECEL)} (got {plan_decel!r})")
+    check_plan_decel(plan_decel, "--plan-decel")
     inputs = read_inputs(config)
     chosen = members(inputs, vtypes)
     return Plan(inputs, tuple(vtypes), tuple(chosen), tuple(names), tuple(seed_list),

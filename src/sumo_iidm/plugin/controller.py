@@ -65,7 +65,7 @@ from .ahead import Ahead
 from .assign import Assignment, choices, per_vtype
 from .constraints import FREE_MODE, RIGHT_OF_WAY, SAFE_MODE  # noqa: F401 (re-exported)
 from .membership import Membership
-from .vtype_settings import PLAN_DECEL
+from .vtype_settings import check_plan_decel
 from .zones import Rubberneck, Zones
 
 DT = 0.1  # s: the models are defined at this step (the paper's)
@@ -156,10 +156,7 @@ class Plugin(StepListener):
             raise InputError(
                 f"right_of_way must be one of {', '.join(RIGHT_OF_WAY)} (got {right_of_way!r})"
             )
-        if plan_decel not in PLAN_DECEL:
-            raise InputError(
-                f"plan_decel must be one of {', '.join(PLAN_DECEL)} (got {plan_decel!r})"
-            )
+        check_plan_decel(plan_decel, "plan_decel")
         self.api = api
         self.seed = seed
         self.plan_decel = plan_decel

@@ -17,6 +17,8 @@ would be lost, so each change keeps it (`speed_factor_kept`).
 from contextlib import contextmanager
 from typing import NamedTuple
 
+from ..errors import InputError
+
 # SUMO registers a collision when a gap falls below the follower's minGap: with minGap = d0,
 # every undershoot of the model's standstill gap in a queue by a few cm counted as one
 # (measured in a city: 293 in 600 s, at 0.00-0.10 m below d0). Controlled vehicles get
@@ -29,6 +31,12 @@ MIN_GAP_FRACTION = 0.5
 # `compare --match-params` gives SUMO's models). Measured, both ways, in README (Known
 # limitations): which is the default is an open decision.
 PLAN_DECEL = ("vtype", "b")
+
+
+def check_plan_decel(value: str, name: str) -> None:
+    """InputError naming `name` (the option or argument) unless `value` is in PLAN_DECEL."""
+    if value not in PLAN_DECEL:
+        raise InputError(f"{name} must be one of {', '.join(PLAN_DECEL)} (got {value!r})")
 
 
 @contextmanager
