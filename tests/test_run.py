@@ -200,3 +200,36 @@ def test_a_failed_rerun_leaves_no_finished_looking_results_of_the_previous_run(
         run(load("ring", ["run.duration_s=30"]), tmp_path / "r")
     assert not (tmp_path / "r" / "spacetime.png").exists()
     assert json.loads((tmp_path / "r" / "summary.json").read_text())["complete"] is False
+
+
+def _strict(text: str):
+    """json.loads that refuses NaN and Infinity, as jq and JavaScript do."""
+
+    def refuse(name):
+        raise ValueError(f"not JSON: {name}")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_a_summary_with_a_non_finite_number_fails_the_run_and_names_the_field(
+    tmp_path, monkeypatch
+):
+    """summary.json is strict JSON. A NaN in it (here the region's mean speed, as if
+    averaged over nothing) fails the run: the file says failed, names the field, and holds
+    null in its place; nothing is written as NaN."""
+    from sumo_iidm.record import stats
+
+    real = stats.RegionStats.result
+
+    def nan_speed(self):
+        return {**real(self), "mean_speed_kmh": float("nan")}
+
+    monkeypatch.setattr(stats.RegionStats, "result", nan_speed)
+    with pytest.raises(RunError, match=r"non-finite numbers in summary.json: "
+                                       r"stats.mean_speed_kmh = nan"):  # fmt: skip
+        run(load("ring", ["run.duration_s=20"]), tmp_path / "n", plot=False)
+    s = _strict((tmp_path / "n" / "summary.json").read_text())
+    assert s["complete"] is False and s["status"] == "failed"
+    assert "stats.mean_speed_kmh" in s["reason"]
+    assert s["stats"]["mean_speed_kmh"] is None
+    assert s["stats"]["flow_veh_h"] > 0  # the finite fields are kept

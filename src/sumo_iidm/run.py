@@ -78,7 +78,41 @@ def versions() -> dict:
 
 
 def write_json(path: Path, data: dict) -> None:
-    io.atomic_write(path, json.dumps(data, indent=2, default=_jsonable) + "\n")
+    """A run's summary as strict JSON, which has no NaN or Infinity. A summary that holds a
+    number that is not finite is a failed run: it is written with null in that number's
+    place, marked failed with the fields named, and RunError names them."""
+    bad = list(_non_finite(data))
+    if bad:
+        reason = f"non-finite numbers in {Path(path).name}: {', '.join(bad)}"
+        data.update(complete=False, status="failed", reason=reason)
+        data = _finite_or_null(data)
+    io.atomic_write(path, json.dumps(data, indent=2, default=_jsonable, allow_nan=False) + "\n")
+    if bad:
+        raise RunError(reason)
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, float | np.floating)
+
+
+def _non_finite(value, where: str = ""):
+    """The fields of a summary (dotted names, list indices) that hold NaN or an infinity."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            yield from _non_finite(v, f"{where}.{k}" if where else str(k))
+    elif isinstance(value, list | tuple):
+        for k, v in enumerate(value):
+            yield from _non_finite(v, f"{where}[{k}]")
+    elif _is_number(value) and not math.isfinite(value):
+        yield f"{where} = {value}"
+
+
+def _finite_or_null(value):
+    if isinstance(value, dict):
+        return {k: _finite_or_null(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite_or_null(v) for v in value]
+    return None if _is_number(value) and not math.isfinite(value) else value
 
 
 def _jsonable(value):
