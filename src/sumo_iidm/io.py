@@ -72,6 +72,14 @@ def atomic_write(path, data: str | bytes) -> None:
         tmp.write_bytes(raw)
 
 
+def xml_text(root, declaration: bool = False) -> str:
+    """An ElementTree element as indented XML text with a final newline (`root` is indented
+    in place), with an XML declaration if asked."""
+    ET.indent(root)
+    head = '<?xml version="1.0" encoding="UTF-8"?>\n' if declaration else ""
+    return head + ET.tostring(root, encoding="unicode") + "\n"
+
+
 def write_xml(root, path) -> Path:
     """An ElementTree element as an XML file at `path` (its directory made), atomically."""
     path = Path(path)

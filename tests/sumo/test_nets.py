@@ -5,6 +5,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
+from sumo_iidm import io
 from sumo_iidm.errors import InputError
 from sumo_iidm.sumo import nets
 
@@ -99,7 +100,7 @@ def _built(tmp_path, name, edges):
     for eid, a, b, length in edges:
         attrib = {"from": a, "to": b, "numLanes": "1", "length": f"{length:.2f}"}
         ET.SubElement(edg, "edge", id=eid, attrib=attrib)
-    return nets.build(tmp_path / name, nets._xml(nod), nets._xml(edg))
+    return nets.build(tmp_path / name, io.xml_text(nod), io.xml_text(edg))
 
 
 def test_road_order_is_read_from_connectivity_not_from_edge_names(tmp_path):

@@ -194,8 +194,7 @@ def write_inputs(p: Point, r: MainRoad, where: Path) -> Path:
         (f"{NAME}.add.xml", loops_xml(r)),
         (f"{NAME}.sumocfg", config_xml(p)),
     ):
-        ET.indent(root)
-        io.atomic_write(where / name, ET.tostring(root, encoding="unicode") + "\n")
+        io.atomic_write(where / name, io.xml_text(root))
     return where / f"{NAME}.sumocfg"
 
 

@@ -101,13 +101,8 @@ class _Demand:
 # ---- small helpers ---------------------------------------------------------------------------
 
 
-def _xml(root: ET.Element) -> str:
-    ET.indent(root)
-    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
-
-
 def _write(path: Path, root: ET.Element) -> Path:
-    io.atomic_write(path, _xml(root))
+    io.atomic_write(path, io.xml_text(root, declaration=True))
     return path
 
 

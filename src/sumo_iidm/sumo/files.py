@@ -170,7 +170,7 @@ def routes_xml(road: nets.Road, vtypes: list[VType], laps: int) -> str:
             ET.SubElement(root, "route", id=rid, edges=" ".join(edges), repeat=str(laps))
         else:
             ET.SubElement(root, "route", id=rid, edges=" ".join(road.edges[k:n]))
-    return nets._xml(root)
+    return io.xml_text(root)
 
 
 def vehicles_xml(road, ids, x, v, vtype: str, arrival_pos: float | None) -> str:
@@ -192,7 +192,7 @@ def vehicles_xml(road, ids, x, v, vtype: str, arrival_pos: float | None) -> str:
         if arrival_pos is not None:
             attrib["arrivalPos"] = repr(arrival_pos)
         ET.SubElement(root, "vehicle", attrib=attrib)
-    return nets._xml(root)
+    return io.xml_text(root)
 
 
 def _options(dt: float, seed: int) -> dict[str, str]:
@@ -272,7 +272,7 @@ def config_xml(files: RunFiles, dt: float, seed: int, end: float, from_state: bo
     proc = ET.SubElement(root, "processing")
     for key, value in _options(dt, seed).items():
         ET.SubElement(proc, key, value=value)
-    return nets._xml(root)
+    return io.xml_text(root)
 
 
 def write_run_files(

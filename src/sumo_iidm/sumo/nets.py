@@ -95,11 +95,6 @@ def _cm(value: float, what: str) -> int:
     return cm
 
 
-def _xml(root: ET.Element) -> str:
-    ET.indent(root)
-    return ET.tostring(root, encoding="unicode") + "\n"
-
-
 def ring_sources(circumference: float, n_edges: int = RING_EDGES) -> tuple[str, str]:
     """Node and edge XML of a ring of n_edges edges whose lengths add up to circumference."""
     total = _cm(circumference, "ring circumference")
@@ -131,7 +126,7 @@ def ring_sources(circumference: float, n_edges: int = RING_EDGES) -> tuple[str, 
             speed=f"{EDGE_SPEED:.2f}",
             length=f"{(base + (k < extra)) / 100.0:.2f}",
         )
-    return _xml(nodes), _xml(edges)
+    return io.xml_text(nodes), io.xml_text(edges)
 
 
 def road_edges(length: float, bottleneck: float | None) -> list[tuple[str, float, float]]:
@@ -170,7 +165,7 @@ def road_sources(length: float, bottleneck: float | None) -> tuple[str, str]:
             speed=f"{EDGE_SPEED:.2f}",
             length=f"{end - start:.2f}",
         )
-    return _xml(nodes), _xml(edges)
+    return io.xml_text(nodes), io.xml_text(edges)
 
 
 # ---- building ----------------------------------------------------------------------------
@@ -340,7 +335,7 @@ def detectors_xml(road: Road, positions, output: Path, period: float = 60.0) -> 
             file=str(output),
             friendlyPos="true",
         )
-    return _xml(root)
+    return io.xml_text(root)
 
 
 def write_detectors(path: Path, road: Road, positions, output: Path, period: float = 60.0):
