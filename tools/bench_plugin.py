@@ -69,6 +69,7 @@ def main() -> None:
             "--step-length", "0.1", "--step-method.ballistic", "true", "--no-step-log", "true",
             "--insertion-checks", "none", "--max-depart-delay", "0", "--time-to-teleport",
             "-1", "--collision.action", "warn", "--collision.mingap-factor", "0",
+            "--collision.check-junctions", "true",  # as the plugin sets it for any config
             "--no-warnings", "true", "--seed", "1",
         ])  # fmt: skip
         libsumo.simulationStep()
@@ -78,6 +79,7 @@ def main() -> None:
         for _ in range(10):  # warm up: compile, settle insertion
             plugin.step()
             libsumo.simulationStep()
+        plugin.detach()
         times = {"plugin": 0.0, "sumo_idm": 0.0}
         steps = {"plugin": 0, "sumo_idm": 0}
         vehicle_steps = 0
@@ -107,6 +109,9 @@ def main() -> None:
                 steps[mode] += args.block
                 if mode == "plugin":
                     vehicle_steps += plugin.counts.controlled_vehicle_steps - before
+                    # Give the vTypes back (minGap, tau), so that the next round's plugin
+                    # adopts them as the first did, without a minGap warning.
+                    plugin.detach()
             ratios.append(block["plugin"] / block["sumo_idm"])
         libsumo.close()
     per_plugin = times["plugin"] / steps["plugin"]
