@@ -123,14 +123,16 @@ def test_a_bad_scenario_request_names_the_problem(tmp_path, bad, words):
 # What does not hold, and why (strict: a change that makes one hold must update it).
 _MORE = pytest.mark.xfail(strict=True, reason=(
     "at unsignalised junctions the plugin delivers more than SUMO's IDM with the mapped "
-    "parameters (seeds 1-5, sums: grid_priority 789 against 706, grid_rbl 751 against 633). "
-    "It is the coupling's, not 2D-IIDM's: the package's IDM at the same parameters through "
-    "the plugin delivers 786 and 757 (test_the_arrivals_above_sumos_idm_are_the_couplings_"
-    "not_the_models). Part is the decel SUMO plans junction stops with (the members' 4.5 "
-    "against the mapped 1.5: SUMO's IDM with 4.5 delivers 151-155 a seed on grid_priority); "
-    "setting the controlled vehicles' decel to b closes most of it but doubles the small "
-    "city's junction collisions and gives the arterial 14 emergency brakings (README, known "
-    "limitations): a decision left open"))  # fmt: skip
+    "parameters (seeds 1-5, sums: grid_priority 789 against 706, grid_rbl 751 against 633; "
+    "re-measured on a568b3e with each network built at its seed: 800 against 721, 763 against "
+    "605). It is the coupling's, not 2D-IIDM's: the package's IDM at the same parameters "
+    "through the plugin delivers 786 and 757 (test_the_arrivals_above_sumos_idm_are_the_"
+    "couplings_not_the_models). Part of it (most on the priority grid) is the decel SUMO plans "
+    "junction stops with (the members' 4.5 against the mapped 1.5): `--plan-decel b` brings "
+    "the grids to 738 and 710 (+2.4 % and +17 %), but SUMO's safe speed then overrides a "
+    "quarter of the controlled vehicle-steps and the zipper loses 9 % of its arrivals "
+    "(README, known limitations). "
+    "Whether b becomes the default is a decision left open"))  # fmt: skip
 
 _CITY_MORE = pytest.mark.xfail(strict=True, reason=(
     "the small random city at seed 1 delivers 164 against SUMO's IDM's 150 (+9.3 %) since "
