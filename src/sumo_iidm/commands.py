@@ -73,6 +73,9 @@ def register(sub) -> None:
                    help="with -c: " + plugin_command.OVERRIDE_STEP_HELP)
     p.add_argument("--plan-decel", choices=plugin_command.PLAN_DECEL, default="vtype",
                    help="with -c, for the plugin's models: " + plugin_command.PLAN_DECEL_HELP)
+    p.add_argument("--min-gap", choices=tuple(plugin_command.MIN_GAP), default="half",
+                   help="with -c, for the plugin's models (and with d0 every model's runs "
+                        "count collisions at contact): " + plugin_command.MIN_GAP_HELP)  # fmt: skip
     p.add_argument(
         "--models",
         default="2d-iidm,2d-idm,sumo-krauss,sumo-idm",
@@ -118,9 +121,9 @@ def _compare(args) -> int:
 
         return command(args)
     if (args.vtype or args.match_params or args.end is not None or args.seeds != "1"
-            or args.override_step or args.plan_decel != "vtype"):
-        raise InputError("--vtype, --seeds, --match-params, --end, --override-step and "
-                         "--plan-decel go with -c USER.sumocfg")
+            or args.override_step or args.plan_decel != "vtype" or args.min_gap != "half"):
+        raise InputError("--vtype, --seeds, --match-params, --end, --override-step, "
+                         "--plan-decel and --min-gap go with -c USER.sumocfg")
     from .compare import compare, parse_models
 
     models = parse_models(args.models)

@@ -79,6 +79,24 @@ def test_summary_json_is_strict_json_with_a_zone_to_the_lanes_end_and_the_option
     assert s["rubberneck"] == [{"edge": "m1", "gamma": 0.1, "phi": 0.3, "start_m": 0.0,
                                 "end_m": None}]  # fmt: skip
     assert s["plan_decel"] == "b" and s["right_of_way"] == "junctions" and s["cooperate"]
+    assert s["min_gap"] == "half"
+    assert "collision.mingap-factor" not in (tmp_path / "out" / "run.sumocfg").read_text()
+
+
+def test_min_gap_d0_reaches_the_plugin_and_counts_collisions_at_contact(tmp_path, capsys):
+    """`--min-gap d0`: the summary records it, the resolved config counts collisions at
+    contact (collision.mingap-factor 0), and no warning asks for that factor."""
+    cfg = scenario(tmp_path, end=10)
+    code, err = run_cli(capsys, "-c", cfg, "--min-gap", "d0", "--out", tmp_path / "out")
+    assert code == 0, err
+    s = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert s["complete"] and s["min_gap"] == "d0"
+    assert '<collision.mingap-factor value="0"/>' in (tmp_path / "out" / "run.sumocfg").read_text()
+    assert not any("mingap-factor" in w for w in s["warnings"]), s["warnings"]
+    with pytest.raises(SystemExit) as refused:  # argparse's choices: one line, exit 2
+        run_cli(capsys, "-c", cfg, "--min-gap", "tight", "--out", tmp_path / "bad")
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert refused.value.code == 2 and "--min-gap" in err and not (tmp_path / "bad").exists()
 
 
 def test_a_config_with_another_step_runs_at_the_models_step_only_when_asked(tmp_path, capsys):

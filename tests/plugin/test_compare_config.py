@@ -251,3 +251,39 @@ def test_plan_decel_reaches_the_plugins_runs_and_is_checked(zipper, tmp_path):
         compare.plan(zipper.config, ["private"], "2d-iidm", "1", tmp_path / "out",
                      plan_decel="comfortable")  # fmt: skip
     assert not (tmp_path / "out").exists()
+
+
+def _factor(config) -> str | None:
+    """collision.mingap-factor of a resolved run.sumocfg (None: SUMO's default)."""
+    e = next(ET.parse(config).getroot().iter("collision.mingap-factor"), None)
+    return None if e is None else e.get("value")
+
+
+def test_min_gap_d0_counts_every_models_collisions_at_contact_and_is_checked(zipper, tmp_path):
+    """`--min-gap d0` is the plugin's (its runs say so in report.md's model table), and then
+    every model's runs count collisions at contact (collision.mingap-factor 0 in each
+    resolved config), so that the models' collisions are counted alike. The default leaves
+    SUMO's factor as it is; a value other than half or d0 is refused by name before
+    anything runs."""
+    import json
+
+    from sumo_iidm.errors import InputError
+
+    p = compare.plan(zipper.config, ["private"], "2d-iidm,krauss", "1", tmp_path / "out",
+                     end=2.0, min_gap="d0")  # fmt: skip
+    assert "minGap = d0" in compare.how(p, "2d-iidm")
+    assert "minGap" not in compare.how(p, "krauss")
+    rows = compare.compare(p, workers=1, progress=False)
+    assert all(r["complete"] for r in rows), rows
+    for model in ("2d-iidm", "krauss"):
+        assert _factor(p.run_dir(model, 1) / "run.sumocfg") == "0", model
+    assert "collisions counted at contact for every model" in (p.out / "report.md").read_text()
+    summary = json.loads((p.run_dir("2d-iidm", 1) / "summary.json").read_text())
+    assert summary["min_gap"] == "d0"
+    half = compare.plan(zipper.config, ["private"], "krauss", "1", tmp_path / "half", end=2.0)
+    assert compare.run_one(half, "krauss", 1)["complete"]
+    assert _factor(half.run_dir("krauss", 1) / "run.sumocfg") is None
+    with pytest.raises(InputError, match="--min-gap"):
+        compare.plan(zipper.config, ["private"], "2d-iidm", "1", tmp_path / "bad",
+                     min_gap="tight")  # fmt: skip
+    assert not (tmp_path / "bad").exists()

@@ -14,7 +14,7 @@ junctions put vehicles into SAFE mode and out of it again.
 
 import pytest
 
-from sumo_iidm.plugin.vtype_settings import MIN_GAP_FRACTION
+from sumo_iidm.plugin.vtype_settings import MIN_GAP
 from sumo_iidm.sumo import citynets
 
 pytestmark = pytest.mark.filterwarnings("ignore:vType .* minGap:UserWarning")
@@ -75,7 +75,7 @@ def test_a_wholly_driven_vtype_carries_the_settings_and_only_safe_vehicles_get_o
                 was_safe[vid] = safe
         for m in members:
             assert api.vehicletype.getTau(m) == group.tau_free
-            assert api.vehicletype.getMinGap(m) == MIN_GAP_FRACTION * group.params.d0
+            assert api.vehicletype.getMinGap(m) == MIN_GAP["half"] * group.params.d0
             assert api.vehicletype.getAccel(m) == group.params.a_max
     # The junctions did put vehicles into SAFE mode and let them out again.
     assert safe_steps > 1000 and free_checked > 10000
@@ -100,7 +100,7 @@ def test_a_vtype_driven_for_a_share_keeps_its_settings_for_sumos_own_vehicles(
             api.simulationStep()
         for vid, m in _members_on_road(vehicle, members):
             if vid in V:
-                assert vehicle.getMinGap(vid) == MIN_GAP_FRACTION * group.params.d0
+                assert vehicle.getMinGap(vid) == MIN_GAP["half"] * group.params.d0
                 assert vehicle.getAccel(vid) == group.params.a_max
                 assert vehicle.getTau(vid) in (group.tau_free, group.tau_safe)
                 own += 1
@@ -155,3 +155,45 @@ def test_plan_decel_b_gives_the_controlled_vehicles_the_models_b_and_detach_take
     assert checked >= 10, checked
     with pytest.raises(InputError, match="plan_decel"):
         Plugin(api=None, plan_decel="comfortable")
+
+
+@pytest.mark.parametrize("share", [1.0, 0.5], ids=["whole", "share"])
+def test_min_gap_d0_gives_the_controlled_vehicles_minGap_d0_and_detach_takes_it_back(
+    grid, sumo_simulation, share
+):
+    """`min_gap="d0"`: the controlled vehicles get SUMO's minGap = d0 (2 m) instead of
+    d0 / 2, both in SUMO and in the sensor's getLeader correction (V["min_gap"]); SUMO's
+    own vehicles of a shared vType keep the members' 2.5 m; detach() gives the vTypes
+    their minGap back. Without collision.mingap-factor 0 the plugin warns that every gap
+    below d0 then counts as a collision; with it, it does not."""
+    from sumo_iidm.errors import InputError
+    from sumo_iidm.plugin import Plugin
+
+    checked = 0
+    for factor in ("-1", "0"):
+        args = [*_args(grid, 60.0), "--collision.mingap-factor", factor]
+        with sumo_simulation(args, seed=1, vtypes={"private": f"2d-iidm:{share}"},
+                             min_gap="d0") as (api, plugin):  # fmt: skip
+            V, vehicle, vtype = plugin.V, api.vehicle, api.vehicletype
+            members = plugin.distributions["private"]
+            d0 = V.groups[0].params.d0
+            assert MIN_GAP["d0"] * d0 == d0 != MIN_GAP["half"] * d0
+            while api.simulation.getTime() < 60.0:
+                api.simulationStep()
+                plugin.step()
+            for vid, _m in _members_on_road(vehicle, members):
+                if vid in V:
+                    assert vehicle.getMinGap(vid) == d0, vid
+                    assert V["min_gap"][V.ids.index(vid)] == d0
+                    checked += 1
+                else:  # SUMO's own: the members' 2.5 m (a whole vType carries d0)
+                    assert vehicle.getMinGap(vid) == (d0 if share == 1.0 else 2.5), vid
+            for m in members:
+                assert vtype.getMinGap(m) == (d0 if share == 1.0 else 2.5)
+            warned = [w for w in plugin.warnings if "mingap-factor" in w]
+            assert len(warned) == (1 if factor == "-1" else 0), plugin.warnings
+            plugin.detach()
+            assert all(vtype.getMinGap(m) == 2.5 for m in members)
+    assert checked >= 10, checked
+    with pytest.raises(InputError, match="min_gap"):
+        Plugin(api=None, min_gap="tight")

@@ -5,13 +5,17 @@ from pathlib import Path
 from ..errors import InputError
 from .assign import parse_mapping, parse_settings
 from .controller import DEFAULT_LOOKAHEAD, RIGHT_OF_WAY
-from .vtype_settings import PLAN_DECEL
+from .vtype_settings import MIN_GAP, PLAN_DECEL
 
 OVERRIDE_STEP_HELP = ("run a config that names another step length at 0.1 s, the models' step "
                       "(SUMO's models of the other vehicles then step at 0.1 s too)")
 PLAN_DECEL_HELP = ("the decel SUMO plans the controlled vehicles' stops for junctions and "
                    "lights, and checks their insertion, with: their vType's own (vtype, the "
                    "default) or the model's b (b, as --match-params gives SUMO's models)")
+MIN_GAP_HELP = ("SUMO's minGap of the controlled vehicles: d0 / 2 (half, the default) or d0 "
+                "(d0: SUMO then finds the room beyond a junction that a queue standing d0 "
+                "apart has; collisions are counted at contact, collision.mingap-factor 0, "
+                "unless the config sets the factor)")
 
 
 def register(sub) -> None:
@@ -63,6 +67,7 @@ def register(sub) -> None:
                         "near junctions with foes (default), everywhere, or nowhere (the "
                         "model ignores right of way; for comparison only)")  # fmt: skip
     p.add_argument("--plan-decel", choices=PLAN_DECEL, default="vtype", help=PLAN_DECEL_HELP)
+    p.add_argument("--min-gap", choices=tuple(MIN_GAP), default="half", help=MIN_GAP_HELP)
     p.add_argument("--no-cooperate", action="store_true",
                    help="controlled vehicles do not slow down for vehicles merging from an "
                         "ending lane (acceleration lane, lane drop)")  # fmt: skip
@@ -123,6 +128,7 @@ def _handle(args) -> int:
         flows=parse_flows(args.flow),
         redirect=args.redirect_outputs,
         override_step=args.override_step,
+        contact_collisions=args.min_gap == "d0",
     )
     zones = [parse_rubberneck(z) for z in args.rubberneck]
     s = run(
@@ -133,6 +139,7 @@ def _handle(args) -> int:
         cooperate=not args.no_cooperate,
         right_of_way=args.right_of_way,
         plan_decel=args.plan_decel,
+        min_gap=args.min_gap,
     )
     models = ", ".join(sorted({v["model"] for v in s["vtypes"].values()}))
     print(

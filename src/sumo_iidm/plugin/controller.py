@@ -65,7 +65,7 @@ from .ahead import Ahead
 from .assign import Assignment, choices, per_vtype
 from .constraints import FREE_MODE, RIGHT_OF_WAY, SAFE_MODE  # noqa: F401 (re-exported)
 from .membership import Membership
-from .vtype_settings import check_plan_decel
+from .vtype_settings import MIN_GAP, PLAN_DECEL, check_choice
 from .zones import Rubberneck, Zones
 
 DT = 0.1  # s: the models are defined at this step (the paper's)
@@ -131,6 +131,9 @@ class Plugin(StepListener):
     plan_decel: the decel SUMO plans the controlled vehicles' stops for junctions and lights
         with, and checks their insertion with: "vtype" (their vType's own, the default) or
         "b" (the model's b).
+    min_gap: SUMO's minGap of the controlled vehicles: "half" (d0 / 2, the default) or "d0"
+        (for a simulation that counts collisions at contact, `collision.mingap-factor 0`;
+        vtype_settings.MIN_GAP says why).
     """
 
     def __init__(
@@ -145,6 +148,7 @@ class Plugin(StepListener):
         right_of_way: str = "junctions",
         distributions: dict[str, list[str]] | None = None,
         plan_decel: str = "vtype",
+        min_gap: str = "half",
     ):
         if api is None:
             import libsumo as api
@@ -156,10 +160,12 @@ class Plugin(StepListener):
             raise InputError(
                 f"right_of_way must be one of {', '.join(RIGHT_OF_WAY)} (got {right_of_way!r})"
             )
-        check_plan_decel(plan_decel, "plan_decel")
+        check_choice(plan_decel, PLAN_DECEL, "plan_decel")
+        check_choice(min_gap, MIN_GAP, "min_gap")
         self.api = api
         self.seed = seed
         self.plan_decel = plan_decel
+        self.min_gap = min_gap
         if distributions is None:
             from .sumocfg import loaded_distributions
 
@@ -174,7 +180,7 @@ class Plugin(StepListener):
         self.members = Membership(
             api, seed, per_vtype(choices(vtypes), self.distributions),
             per_vtype({k: dict(v) for k, v in (settings or {}).items()}, self.distributions),
-            self.counts, self.dt, plan_decel,
+            self.counts, self.dt, plan_decel, min_gap,
         )  # fmt: skip
         self.V = self.members.V
         self.warnings = self.members.warnings
@@ -267,6 +273,11 @@ class Plugin(StepListener):
             self.members.warn(
                 "SUMO does not check collisions inside junctions: start it with "
                 "--collision.check-junctions true to see them"
+            )
+        if self.min_gap == "d0" and float(sim.getOption("collision.mingap-factor")) != 0:
+            self.members.warn(
+                "min_gap d0: SUMO counts every gap below d0 as a collision: start it with "
+                "--collision.mingap-factor 0 to count them at contact"
             )
 
     def _time(self) -> float:

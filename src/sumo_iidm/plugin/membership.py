@@ -17,7 +17,7 @@ from . import vtype_settings
 from .assign import Assignment, assign, chosen, declared_params
 from .constraints import FREE_MODE, SUMO_SPEED_MODE
 from .vehicles import Vehicles
-from .vtype_settings import carry, headway_free, min_gap, on_vehicle
+from .vtype_settings import MIN_GAP, carry, headway_free, min_gap, on_vehicle
 
 
 class Group:
@@ -42,9 +42,11 @@ class Group:
     47,348 and 33 (SUMO's IDM with the model's parameters in their place: 31).
     """
 
-    def __init__(self, assignment: Assignment, decel: float | None = None):
+    def __init__(self, assignment: Assignment, decel: float | None = None,
+                 min_gap_fraction: float = MIN_GAP["half"]):  # fmt: skip
         self.assignment = assignment
         self.decel = decel  # SUMO's decel for its vehicles; None: their vType's own
+        self.min_gap_fraction = min_gap_fraction  # SUMO's minGap of its vehicles / d0
         self.module = assignment.module
         self.params = assignment.params
         self.P = P = assignment.P
@@ -71,13 +73,14 @@ class Membership:
 
     choices: vType -> assign.Choice (distributions already expanded); settings: vType ->
     {parameter: value}; `counts` (accounting.Counts) gets the vehicles and vTypes taken;
-    plan_decel: one of vtype_settings.PLAN_DECEL.
+    plan_decel: one of vtype_settings.PLAN_DECEL; min_gap: one of vtype_settings.MIN_GAP.
     """
 
     def __init__(self, api, seed: int, choices: dict, settings: dict, counts, dt: float,
-                 plan_decel: str = "vtype"):  # fmt: skip
+                 plan_decel: str = "vtype", min_gap: str = "half"):  # fmt: skip
         self.api = api
         self.plan_decel = plan_decel
+        self.min_gap = min_gap
         self.seed = seed
         self.choices = choices
         self.settings = settings
@@ -109,7 +112,8 @@ class Membership:
                      None)  # fmt: skip
             if g is None:
                 g = len(groups)
-                groups.append(Group(a, a.params.b if self.plan_decel == "b" else None))
+                groups.append(Group(a, a.params.b if self.plan_decel == "b" else None,
+                                    MIN_GAP[self.min_gap]))  # fmt: skip
             share = choice.share if choice is not None else 1.0
             self.counts.per_vtype.setdefault(vtype, 0)
             self._saved[vtype] = vtype_settings.saved(self.api, vtype)
@@ -135,7 +139,8 @@ class Membership:
             self.warn(
                 f"vType {vtype!r}: minGap {min_gap:g} m differs from the model's d0 "
                 f"{a.params.d0:g} m; the model keeps d0 (its controlled vehicles get minGap "
-                f"= d0 / 2 for SUMO's collision check and gap acceptance)"
+                + ("= d0 / 2 for SUMO's collision check and gap acceptance)"
+                   if self.min_gap == "half" else "= d0)")
             )
 
     def take(self, vid: str) -> None:

@@ -44,10 +44,12 @@ def run(
     cooperate: bool = True,
     right_of_way: str = "junctions",
     plan_decel: str = "vtype",
+    min_gap: str = "half",
 ) -> dict:
     """Run the scenario of `req` to its end with the plugin; return the summary."""
     out = Path(req.out)
-    options = Options(tuple(rubberneck), lookahead, cooperate, right_of_way, plan_decel)
+    options = Options(tuple(rubberneck), lookahead, cooperate, right_of_way, plan_decel,
+                      min_gap)  # fmt: skip
     with open_directory(out):  # one run per directory
         return _run(req, out, gui, options)
 
@@ -60,6 +62,7 @@ class Options(NamedTuple):
     cooperate: bool
     right_of_way: str
     plan_decel: str
+    min_gap: str
 
 
 def _zone(z) -> dict:
@@ -83,6 +86,7 @@ def _run(req, out: Path, gui: bool, opts: Options) -> dict:
         "cooperate": opts.cooperate,
         "right_of_way": opts.right_of_way,
         "plan_decel": opts.plan_decel,
+        "min_gap": opts.min_gap,
         "rubberneck": [_zone(z) for z in opts.rubberneck],
         "vtypes": {
             t: {"model": a.model, "share": res.shares[t], "params": vars(a.params)}

@@ -63,6 +63,9 @@ class Request:
     require_model: bool = True
     # True runs a config that names another step length at 0.1 s (a warning says so)
     override_step: bool = False
+    # True counts collisions at contact (collision.mingap-factor 0) unless the config sets
+    # the factor: for controlled vehicles with minGap = d0 (vtype_settings.MIN_GAP)
+    contact_collisions: bool = False
 
 
 @dataclass(frozen=True)
@@ -346,6 +349,8 @@ def resolve(req: Request) -> Resolved:
     if "collision.check-junctions" not in opts:
         # Right of way is SUMO's (controller.py): collisions inside junctions must be seen.
         args += ["--collision.check-junctions", "true"]
+    if req.contact_collisions and "collision.mingap-factor" not in opts:
+        args += ["--collision.mingap-factor", "0"]
     if req.seed is not None:
         args += ["--seed", str(int(req.seed))]
     if req.end is not None:

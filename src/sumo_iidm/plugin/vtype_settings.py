@@ -19,12 +19,20 @@ from typing import NamedTuple
 
 from ..errors import InputError
 
-# SUMO registers a collision when a gap falls below the follower's minGap: with minGap = d0,
-# every undershoot of the model's standstill gap in a queue by a few cm counted as one
-# (measured in a city: 293 in 600 s, at 0.00-0.10 m below d0). Controlled vehicles get
-# minGap = d0 / 2: a collision is then a gap below 1 m (d0 = 2 m), which the model never
-# drives into on its own.
-MIN_GAP_FRACTION = 0.5
+# SUMO's minGap of the controlled vehicles, as a fraction of the model's d0. SUMO registers
+# a collision when a gap falls below the follower's minGap: with minGap = d0, every
+# undershoot of the model's standstill gap in a queue by a few cm counted as one (measured
+# in a city: 293 in 600 s, at 0.00-0.10 m below d0). So they get minGap = d0 / 2 ("half",
+# the default): a collision is then a gap below 1 m (d0 = 2 m), which the model never drives
+# into on its own. But SUMO also lets a vehicle enter a junction only where the lanes beyond
+# have room for it, counted by length + minGap, and with d0 / 2 it finds room that a queue
+# standing d0 apart does not have: traced on a spider network, a controlled car stopped
+# inside a priority junction behind the queue from the next light, and a crossing car ran
+# into it. "d0" gives them minGap = d0, for a run that counts collisions at contact
+# (`collision.mingap-factor 0`, which `sumocfg.resolve` then sets unless the config does);
+# SUMO's lane changer then asks for the larger gap too. Measured, both ways, in README
+# (Known limitations): which is the default is an open decision.
+MIN_GAP = {"half": 0.5, "d0": 1.0}
 
 # The decel SUMO plans the controlled vehicles' stops for junctions and lights, and checks
 # their insertion, with: "vtype" keeps the vType's own, "b" gives it the model's b (as
@@ -33,10 +41,11 @@ MIN_GAP_FRACTION = 0.5
 PLAN_DECEL = ("vtype", "b")
 
 
-def check_plan_decel(value: str, name: str) -> None:
-    """InputError naming `name` (the option or argument) unless `value` is in PLAN_DECEL."""
-    if value not in PLAN_DECEL:
-        raise InputError(f"{name} must be one of {', '.join(PLAN_DECEL)} (got {value!r})")
+def check_choice(value: str, allowed, name: str) -> None:
+    """InputError naming `name` (the option or argument) unless `value` is in `allowed`
+    (PLAN_DECEL, MIN_GAP)."""
+    if value not in allowed:
+        raise InputError(f"{name} must be one of {', '.join(allowed)} (got {value!r})")
 
 
 @contextmanager
@@ -49,7 +58,7 @@ def speed_factor_kept(vehicle, vid: str):
 
 def min_gap(group) -> float:
     """SUMO's minGap of a controlled vehicle of membership.Group `group`, m."""
-    return MIN_GAP_FRACTION * group.params.d0
+    return group.min_gap_fraction * group.params.d0
 
 
 def settings(setter, target: str, group) -> None:
