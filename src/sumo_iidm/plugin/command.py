@@ -5,7 +5,7 @@ from pathlib import Path
 from ..errors import InputError
 from .assign import parse_mapping, parse_settings
 from .controller import DEFAULT_LOOKAHEAD, RIGHT_OF_WAY
-from .vtype_settings import MIN_GAP, PLAN_DECEL
+from .vtype_settings import MIN_GAP, PLAN_DECEL, counts_at_contact
 
 OVERRIDE_STEP_HELP = ("run a config that names another step length at 0.1 s, the models' step "
                       "(SUMO's models of the other vehicles then step at 0.1 s too)")
@@ -128,7 +128,7 @@ def _handle(args) -> int:
         flows=parse_flows(args.flow),
         redirect=args.redirect_outputs,
         override_step=args.override_step,
-        contact_collisions=args.min_gap == "d0",
+        contact_collisions=counts_at_contact(args.min_gap),
     )
     zones = [parse_rubberneck(z) for z in args.rubberneck]
     s = run(

@@ -40,7 +40,7 @@ from .. import io
 from ..errors import InputError
 from ..models import MODELS, parameters
 from . import sumocfg
-from .vtype_settings import MIN_GAP, PLAN_DECEL, check_choice
+from .vtype_settings import MIN_GAP, PLAN_DECEL, check_choice, counts_at_contact
 
 SUMO_CF = {"krauss": "Krauss", "idm": "IDM", "eidm": "EIDM", "bkerner": "BKerner"}
 OURS = tuple(m for m in MODELS if m not in SUMO_CF)  # the package's own "idm" is SUMO's here
@@ -347,19 +347,18 @@ def run_one(p: Plan, model: str, seed: int) -> dict:
     t0 = time.perf_counter()
     run_dir = p.run_dir(model, seed)
     row = {"model": model, "seed": seed, "run_dir": str(run_dir.relative_to(p.out))}
+    # Every model's run counts collisions as the plugin's runs must (counts_at_contact).
+    same = {"seed": seed, "end": p.end, "redirect": True, "override_step": p.override_step,
+            "contact_collisions": counts_at_contact(p.min_gap)}  # fmt: skip
     try:
         if model in SUMO_CF:
             cfg = variant(p.inputs, run_dir / "variant", list(p.members), SUMO_CF[model],
                           _attrs(p, model))  # fmt: skip
-            req = sumocfg.Request(str(cfg), run_dir, seed=seed, end=p.end, redirect=True,
-                                  require_model=False, override_step=p.override_step,
-                                  contact_collisions=p.min_gap == "d0")  # fmt: skip
+            req = sumocfg.Request(str(cfg), run_dir, require_model=False, **same)
         else:
             cfg = variant(p.inputs, run_dir / "variant", [])
             mapping = {name: Choice(model) for name in p.vtypes}
-            req = sumocfg.Request(str(cfg), run_dir, mapping=mapping, seed=seed, end=p.end,
-                                  redirect=True, override_step=p.override_step,
-                                  contact_collisions=p.min_gap == "d0")  # fmt: skip
+            req = sumocfg.Request(str(cfg), run_dir, mapping=mapping, **same)
         with _quiet():
             ours = model not in SUMO_CF
             summary = run(req, plan_decel=p.plan_decel if ours else "vtype",
@@ -587,7 +586,7 @@ def report(p: Plan, rows, detectors, models) -> str:
             else "")
          + ", the ballistic update, junction collisions checked (as `sumo-iidm sumo`)"
          + (", collisions counted at contact for every model (`--min-gap d0`)"
-            if p.min_gap == "d0" else "")),
+            if counts_at_contact(p.min_gap) else "")),
         f"- parameters of SUMO's models: {params}",
         "",
         "| model | driven by |",

@@ -65,7 +65,7 @@ from .ahead import Ahead
 from .assign import Assignment, choices, per_vtype
 from .constraints import FREE_MODE, RIGHT_OF_WAY, SAFE_MODE  # noqa: F401 (re-exported)
 from .membership import Membership
-from .vtype_settings import MIN_GAP, PLAN_DECEL, check_choice
+from .vtype_settings import MIN_GAP, PLAN_DECEL, check_choice, counts_at_contact
 from .zones import Rubberneck, Zones
 
 DT = 0.1  # s: the models are defined at this step (the paper's)
@@ -274,7 +274,8 @@ class Plugin(StepListener):
                 "SUMO does not check collisions inside junctions: start it with "
                 "--collision.check-junctions true to see them"
             )
-        if self.min_gap == "d0" and float(sim.getOption("collision.mingap-factor")) != 0:
+        if (counts_at_contact(self.min_gap)
+                and float(sim.getOption("collision.mingap-factor")) != 0):  # fmt: skip
             self.members.warn(
                 "min_gap d0: SUMO counts every gap below d0 as a collision: start it with "
                 "--collision.mingap-factor 0 to count them at contact"

@@ -41,6 +41,13 @@ MIN_GAP = {"half": 0.5, "d0": 1.0}
 PLAN_DECEL = ("vtype", "b")
 
 
+def counts_at_contact(min_gap: str) -> bool:
+    """Whether a run whose controlled vehicles have the minGap `min_gap` (MIN_GAP) counts
+    collisions at contact (`collision.mingap-factor 0`): at minGap = d0, SUMO would count
+    every gap below the model's d0 as one."""
+    return MIN_GAP[min_gap] >= 1.0
+
+
 def check_choice(value: str, allowed, name: str) -> None:
     """InputError naming `name` (the option or argument) unless `value` is in `allowed`
     (PLAN_DECEL, MIN_GAP)."""
