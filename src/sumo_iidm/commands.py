@@ -9,6 +9,7 @@ from . import run as run_mod
 from .errors import InputError
 from .io import atomic_path
 from .plugin import command as plugin_command
+from .plugin.options import add_sumo_settings, settings_from_args
 from .scenario import load
 from .scenario.config import SEED_MAX
 
@@ -71,11 +72,7 @@ def register(sub) -> None:
     p.add_argument("--workers", type=int, default=2, help="with -c: Dask worker processes")
     p.add_argument("--override-step", action="store_true",
                    help="with -c: " + plugin_command.OVERRIDE_STEP_HELP)
-    p.add_argument("--plan-decel", choices=plugin_command.PLAN_DECEL, default="vtype",
-                   help="with -c, for the plugin's models: " + plugin_command.PLAN_DECEL_HELP)
-    p.add_argument("--min-gap", choices=tuple(plugin_command.MIN_GAP), default="half",
-                   help="with -c, for the plugin's models (and with d0 every model's runs "
-                        "count collisions at contact): " + plugin_command.MIN_GAP_HELP)  # fmt: skip
+    add_sumo_settings(p, compare=True)
     p.add_argument(
         "--models",
         default="2d-iidm,2d-idm,sumo-krauss,sumo-idm",
@@ -121,7 +118,7 @@ def _compare(args) -> int:
 
         return command(args)
     if (args.vtype or args.match_params or args.end is not None or args.seeds != "1"
-            or args.override_step or args.plan_decel != "vtype" or args.min_gap != "half"):
+            or args.override_step or settings_from_args(args).differs()):
         raise InputError("--vtype, --seeds, --match-params, --end, --override-step, "
                          "--plan-decel and --min-gap go with -c USER.sumocfg")
     from .compare import compare, parse_models

@@ -424,12 +424,12 @@ def trace(city, out: Path, end: float | None = None, check_leaders=True) -> Trac
 
 
 def _check_leader(tr, V, vid, lane, rec, k, second, vias, lane_length, plugin):
-    got = V.getLeader(vid, plugin.lookahead)
+    got = V.getLeader(vid, plugin.options.lookahead)
     if not got or not got[0]:
         return
     lid, gap = got
     gap += float(rec.min_gap[k])  # getLeader's gap excludes the follower's minGap
-    if gap > plugin.lookahead:
+    if gap > plugin.options.lookahead:
         return
     tr.leader_checks += 1
     mine = rec.leaders[k]

@@ -9,6 +9,7 @@ import pytest
 
 from sumo_iidm.cli import main
 from sumo_iidm.plugin import compare
+from sumo_iidm.plugin.options import Options
 from sumo_iidm.record.detector_table import read_e1
 from sumo_iidm.sumo import citynets
 from sumo_iidm.units import to_kmh
@@ -243,13 +244,13 @@ def test_plan_decel_reaches_the_plugins_runs_and_is_checked(zipper, tmp_path):
     from sumo_iidm.errors import InputError
 
     p = compare.plan(zipper.config, ["private"], "2d-iidm,krauss", "1", tmp_path / "out",
-                     plan_decel="b")  # fmt: skip
-    assert p.plan_decel == "b"
+                     options=Options(plan_decel="b"))  # fmt: skip
+    assert p.options.plan_decel == "b"
     assert "decel = b" in compare.how(p, "2d-iidm")
     assert "decel = b" not in compare.how(p, "krauss")
-    with pytest.raises(InputError, match="--plan-decel"):
+    with pytest.raises(InputError, match="plan_decel"):
         compare.plan(zipper.config, ["private"], "2d-iidm", "1", tmp_path / "out",
-                     plan_decel="comfortable")  # fmt: skip
+                     options=Options(plan_decel="comfortable"))  # fmt: skip
     assert not (tmp_path / "out").exists()
 
 
@@ -270,7 +271,7 @@ def test_min_gap_d0_counts_every_models_collisions_at_contact_and_is_checked(zip
     from sumo_iidm.errors import InputError
 
     p = compare.plan(zipper.config, ["private"], "2d-iidm,krauss", "1", tmp_path / "out",
-                     end=2.0, min_gap="d0")  # fmt: skip
+                     end=2.0, options=Options(min_gap="d0"))  # fmt: skip
     assert "minGap = d0" in compare.how(p, "2d-iidm")
     assert "minGap" not in compare.how(p, "krauss")
     rows = compare.compare(p, workers=1, progress=False)
@@ -283,7 +284,7 @@ def test_min_gap_d0_counts_every_models_collisions_at_contact_and_is_checked(zip
     half = compare.plan(zipper.config, ["private"], "krauss", "1", tmp_path / "half", end=2.0)
     assert compare.run_one(half, "krauss", 1)["complete"]
     assert _factor(half.run_dir("krauss", 1) / "run.sumocfg") is None
-    with pytest.raises(InputError, match="--min-gap"):
+    with pytest.raises(InputError, match="min_gap"):
         compare.plan(zipper.config, ["private"], "2d-iidm", "1", tmp_path / "bad",
-                     min_gap="tight")  # fmt: skip
+                     options=Options(min_gap="tight"))  # fmt: skip
     assert not (tmp_path / "bad").exists()

@@ -10,6 +10,7 @@
   - `constraints` (virtual leaders, limits ahead, the braking cap, speed modes),
     `zones` (rubbernecking), `merging` (yielding to mergers),
   - `accounting` (what summary.json counts);
+- `options`: how the plugin drives (one record for `Plugin`, `run` and both commands);
 - `sumocfg`: a user's .sumocfg read, checked and resolved for the command; `run` and
   `command`: `sumo-iidm sumo -c USER.sumocfg ... --out DIR`; `examples`: the bundled ones;
   `points`: the on-ramp sweep's runs.
@@ -17,5 +18,6 @@
 
 from .assign import MODEL_KEY, PREFIX
 from .controller import DEFAULT_LOOKAHEAD, Plugin, Rubberneck
+from .options import Options
 
-__all__ = ["DEFAULT_LOOKAHEAD", "MODEL_KEY", "PREFIX", "Plugin", "Rubberneck"]
+__all__ = ["DEFAULT_LOOKAHEAD", "MODEL_KEY", "PREFIX", "Options", "Plugin", "Rubberneck"]

@@ -4,18 +4,12 @@ from pathlib import Path
 
 from ..errors import InputError
 from .assign import parse_mapping, parse_settings
-from .controller import DEFAULT_LOOKAHEAD, RIGHT_OF_WAY
-from .vtype_settings import MIN_GAP, PLAN_DECEL, counts_at_contact
+from .constraints import RIGHT_OF_WAY
+from .options import DEFAULT_LOOKAHEAD, Options, add_sumo_settings
+from .vtype_settings import counts_at_contact
 
 OVERRIDE_STEP_HELP = ("run a config that names another step length at 0.1 s, the models' step "
                       "(SUMO's models of the other vehicles then step at 0.1 s too)")
-PLAN_DECEL_HELP = ("the decel SUMO plans the controlled vehicles' stops for junctions and "
-                   "lights, and checks their insertion, with: their vType's own (vtype, the "
-                   "default) or the model's b (b, as --match-params gives SUMO's models)")
-MIN_GAP_HELP = ("SUMO's minGap of the controlled vehicles: d0 / 2 (half, the default) or d0 "
-                "(d0: SUMO then finds the room beyond a junction that a queue standing d0 "
-                "apart has; collisions are counted at contact, collision.mingap-factor 0, "
-                "unless the config sets the factor)")
 
 
 def register(sub) -> None:
@@ -66,8 +60,7 @@ def register(sub) -> None:
                    help="where SUMO's safe speed (right of way, lights, foes) caps the model's: "
                         "near junctions with foes (default), everywhere, or nowhere (the "
                         "model ignores right of way; for comparison only)")  # fmt: skip
-    p.add_argument("--plan-decel", choices=PLAN_DECEL, default="vtype", help=PLAN_DECEL_HELP)
-    p.add_argument("--min-gap", choices=tuple(MIN_GAP), default="half", help=MIN_GAP_HELP)
+    add_sumo_settings(p)
     p.add_argument("--no-cooperate", action="store_true",
                    help="controlled vehicles do not slow down for vehicles merging from an "
                         "ending lane (acceleration lane, lane drop)")  # fmt: skip
@@ -118,6 +111,14 @@ def _handle(args) -> int:
         raise InputError("--seed must be a non-negative integer")
     if not args.lookahead > 0:
         raise InputError("--lookahead must be a positive number of metres")
+    options = Options(
+        rubberneck=[parse_rubberneck(z) for z in args.rubberneck],
+        lookahead=args.lookahead,
+        cooperate=not args.no_cooperate,
+        right_of_way=args.right_of_way,
+        plan_decel=args.plan_decel,
+        min_gap=args.min_gap,
+    )
     req = sumocfg.Request(
         config=args.config,
         out=args.out,
@@ -128,19 +129,9 @@ def _handle(args) -> int:
         flows=parse_flows(args.flow),
         redirect=args.redirect_outputs,
         override_step=args.override_step,
-        contact_collisions=counts_at_contact(args.min_gap),
+        contact_collisions=counts_at_contact(options.min_gap),
     )
-    zones = [parse_rubberneck(z) for z in args.rubberneck]
-    s = run(
-        req,
-        gui=args.gui,
-        rubberneck=zones,
-        lookahead=args.lookahead,
-        cooperate=not args.no_cooperate,
-        right_of_way=args.right_of_way,
-        plan_decel=args.plan_decel,
-        min_gap=args.min_gap,
-    )
+    s = run(req, gui=args.gui, options=options)
     models = ", ".join(sorted({v["model"] for v in s["vtypes"].values()}))
     print(
         f"{args.config}: {s['controlled_vehicles']} vehicles driven by {models} over "

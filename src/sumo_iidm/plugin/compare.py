@@ -40,7 +40,8 @@ from .. import io
 from ..errors import InputError
 from ..models import MODELS, parameters
 from . import sumocfg
-from .vtype_settings import MIN_GAP, PLAN_DECEL, check_choice, counts_at_contact
+from .options import DEFAULTS, Options, settings_from_args
+from .vtype_settings import counts_at_contact
 
 SUMO_CF = {"krauss": "Krauss", "idm": "IDM", "eidm": "EIDM", "bkerner": "BKerner"}
 OURS = tuple(m for m in MODELS if m not in SUMO_CF)  # the package's own "idm" is SUMO's here
@@ -288,10 +289,10 @@ class Plan:
     match_params: bool = False
     end: float | None = None
     override_step: bool = False  # a config's other step length runs at 0.1 s, for every model
-    plan_decel: str = "vtype"  # the plugin's (vtype_settings.PLAN_DECEL)
-    # The plugin's (vtype_settings.MIN_GAP); with "d0" every model's runs count collisions
-    # at contact (collision.mingap-factor 0), so that they are counted alike.
-    min_gap: str = "half"
+    # The plugin's options (its runs'; SUMO's models run under the defaults). With min_gap
+    # "d0" every model's runs count collisions at contact (collision.mingap-factor 0), so
+    # that they are counted alike.
+    options: Options = DEFAULTS
 
     def run_dir(self, model: str, seed: int) -> Path:
         return self.out / "runs" / model / f"seed-{seed}"
@@ -299,7 +300,7 @@ class Plan:
 
 def plan(config, vtypes: list[str], models: str, seeds: str, out, match_params: bool = False,
          end: float | None = None, override_step: bool = False,
-         plan_decel: str = "vtype", min_gap: str = "half") -> Plan:  # fmt: skip
+         options: Options = DEFAULTS) -> Plan:  # fmt: skip
     """Check everything the command line names; bad input raises InputError."""
     if not vtypes:
         raise InputError("-c needs --vtype TYPE (a vType or vTypeDistribution of the config)")
@@ -307,20 +308,19 @@ def plan(config, vtypes: list[str], models: str, seeds: str, out, match_params: 
     seed_list = parse_seeds(seeds)
     if end is not None and not (end > 0 and math.isfinite(end)):
         raise InputError(f"--end must be a positive number of seconds (got {end})")
-    check_choice(plan_decel, PLAN_DECEL, "--plan-decel")
-    check_choice(min_gap, MIN_GAP, "--min-gap")
     inputs = read_inputs(config)
     chosen = members(inputs, vtypes)
     return Plan(inputs, tuple(vtypes), tuple(chosen), tuple(names), tuple(seed_list),
                 Path(out).resolve(), bool(match_params), end, bool(override_step),
-                plan_decel, min_gap)  # fmt: skip
+                options)  # fmt: skip
 
 
 def how(p: Plan, model: str) -> str:
     """How `model` drives the chosen vTypes, in words."""
     if model in OURS:
-        decel = ", SUMO plans with decel = b (`--plan-decel b`)" if p.plan_decel == "b" else ""
-        gap = ", minGap = d0 (`--min-gap d0`)" if p.min_gap == "d0" else ""
+        o = p.options
+        decel = ", SUMO plans with decel = b (`--plan-decel b`)" if o.plan_decel == "b" else ""
+        gap = ", minGap = d0 (`--min-gap d0`)" if o.min_gap == "d0" else ""
         return f"the plugin ({model}){decel}{gap}"
     attrs = ", ".join(f"{k}={v}" for k, v in sorted(_attrs(p, model).items()))
     return f'SUMO, carFollowModel="{SUMO_CF[model]}"' + (f", {attrs}" if attrs else "")
@@ -349,7 +349,7 @@ def run_one(p: Plan, model: str, seed: int) -> dict:
     row = {"model": model, "seed": seed, "run_dir": str(run_dir.relative_to(p.out))}
     # Every model's run counts collisions as the plugin's runs must (counts_at_contact).
     same = {"seed": seed, "end": p.end, "redirect": True, "override_step": p.override_step,
-            "contact_collisions": counts_at_contact(p.min_gap)}  # fmt: skip
+            "contact_collisions": counts_at_contact(p.options.min_gap)}  # fmt: skip
     try:
         if model in SUMO_CF:
             cfg = variant(p.inputs, run_dir / "variant", list(p.members), SUMO_CF[model],
@@ -360,9 +360,7 @@ def run_one(p: Plan, model: str, seed: int) -> dict:
             mapping = {name: Choice(model) for name in p.vtypes}
             req = sumocfg.Request(str(cfg), run_dir, mapping=mapping, **same)
         with _quiet():
-            ours = model not in SUMO_CF
-            summary = run(req, plan_decel=p.plan_decel if ours else "vtype",
-                          min_gap=p.min_gap if ours else "half")  # fmt: skip
+            summary = run(req, options=DEFAULTS if model in SUMO_CF else p.options)
     except (InputError, RunError) as err:
         return {**row, "complete": False, "reason": str(err),
                 "wall_s": round(time.perf_counter() - t0, 3)}  # fmt: skip
@@ -586,7 +584,7 @@ def report(p: Plan, rows, detectors, models) -> str:
             else "")
          + ", the ballistic update, junction collisions checked (as `sumo-iidm sumo`)"
          + (", collisions counted at contact for every model (`--min-gap d0`)"
-            if counts_at_contact(p.min_gap) else "")),
+            if counts_at_contact(p.options.min_gap) else "")),
         f"- parameters of SUMO's models: {params}",
         "",
         "| model | driven by |",
@@ -694,7 +692,7 @@ def command(args) -> int:
     if args.overrides or args.seed is not None:
         raise InputError("with -c, give seeds as --seeds and no --set (that is for TOML scenarios)")
     p = plan(args.config, args.vtype, args.models, args.seeds, args.out, args.match_params,
-             args.end, args.override_step, args.plan_decel, args.min_gap)  # fmt: skip
+             args.end, args.override_step, settings_from_args(args))  # fmt: skip
     rows = compare(p, workers=args.workers)
     _detectors, models = _read_back(p)
     for _, r in models.iterrows():

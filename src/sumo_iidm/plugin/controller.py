@@ -51,7 +51,6 @@ Each step, for every controlled vehicle:
 7. what SUMO applied, collisions and cut-ins are counted (accounting.py).
 """
 
-import math
 from typing import NamedTuple
 
 import numpy as np
@@ -65,13 +64,13 @@ from .ahead import Ahead
 from .assign import Assignment, choices, per_vtype
 from .constraints import FREE_MODE, RIGHT_OF_WAY, SAFE_MODE  # noqa: F401 (re-exported)
 from .membership import Membership
-from .vtype_settings import MIN_GAP, PLAN_DECEL, check_choice, counts_at_contact
+from .options import DEFAULT_LOOKAHEAD, Options
+from .vtype_settings import counts_at_contact
 from .zones import Rubberneck, Zones
 
 DT = 0.1  # s: the models are defined at this step (the paper's)
-DEFAULT_LOOKAHEAD = 500.0  # m; see README: beyond it the leader's pull is below 1 % of a_max
 CHECK_STEPS = 10  # limits ahead and routes are read again once a second (Ahead.check)
-__all__ = ["DEFAULT_LOOKAHEAD", "DT", "Frame", "Plugin", "Rubberneck"]
+__all__ = ["DEFAULT_LOOKAHEAD", "DT", "Frame", "Options", "Plugin", "Rubberneck"]
 
 
 class Frame(NamedTuple):
@@ -121,19 +120,10 @@ class Plugin(StepListener):
     vtypes: vType or vTypeDistribution -> "MODEL" or "MODEL:SHARE" (or an assign.Choice),
         over the vTypes' own `sumo-iidm.model` params.
     settings: vType or distribution -> {parameter: value}, over the vTypes' own params.
-    rubberneck: `Rubberneck` zones.
-    lookahead: m; a vehicle without a leader (or light, stop, lane end) this close drives free.
-    cooperate: controlled vehicles yield to vehicles merging from an ending lane.
-    right_of_way: where SUMO's safe speed caps the model's: "junctions" (near links with
-        foes, the default), "everywhere" (SAFE mode always), "none" (FREE mode always: the
-        model ignores right of way, lights and foes; for comparison only).
     distributions: vTypeDistribution -> member vTypes; read from the loaded files if None.
-    plan_decel: the decel SUMO plans the controlled vehicles' stops for junctions and lights
-        with, and checks their insertion with: "vtype" (their vType's own, the default) or
-        "b" (the model's b).
-    min_gap: SUMO's minGap of the controlled vehicles: "half" (d0 / 2, the default) or "d0"
-        (for a simulation that counts collisions at contact, `collision.mingap-factor 0`;
-        vtype_settings.MIN_GAP says why).
+    options: how it drives, the keywords of `options.Options` (rubberneck, lookahead,
+        cooperate, right_of_way, plan_decel, min_gap), e.g. `Plugin(api, min_gap="d0")`;
+        `self.options` holds them.
     """
 
     def __init__(
@@ -142,50 +132,34 @@ class Plugin(StepListener):
         seed: int = 0,
         vtypes: dict | None = None,
         settings: dict[str, dict] | None = None,
-        rubberneck=(),
-        lookahead: float = DEFAULT_LOOKAHEAD,
-        cooperate: bool = True,
-        right_of_way: str = "junctions",
+        *,
         distributions: dict[str, list[str]] | None = None,
-        plan_decel: str = "vtype",
-        min_gap: str = "half",
+        **options,
     ):
+        self.options = opts = Options(**options)  # checked before SUMO is touched
         if api is None:
             import libsumo as api
         if not (isinstance(seed, int) and seed >= 0):
             raise InputError(f"seed must be a non-negative integer (got {seed!r})")
-        if not (lookahead > 0 and math.isfinite(lookahead)):
-            raise InputError(f"lookahead must be a positive number of metres (got {lookahead})")
-        if right_of_way not in RIGHT_OF_WAY:
-            raise InputError(
-                f"right_of_way must be one of {', '.join(RIGHT_OF_WAY)} (got {right_of_way!r})"
-            )
-        check_choice(plan_decel, PLAN_DECEL, "plan_decel")
-        check_choice(min_gap, MIN_GAP, "min_gap")
         self.api = api
         self.seed = seed
-        self.plan_decel = plan_decel
-        self.min_gap = min_gap
         if distributions is None:
             from .sumocfg import loaded_distributions
 
             distributions = loaded_distributions(api)
         self.distributions = {k: list(v) for k, v in distributions.items()}
-        self.lookahead = float(lookahead)
-        self.cooperate = bool(cooperate)
-        self.right_of_way = right_of_way
         self.counts = Counts()
         self.last: Frame | None = None
         self.dt = DT
         self.members = Membership(
             api, seed, per_vtype(choices(vtypes), self.distributions),
             per_vtype({k: dict(v) for k, v in (settings or {}).items()}, self.distributions),
-            self.counts, self.dt, plan_decel, min_gap,
+            self.counts, self.dt, opts.plan_decel, opts.min_gap,
         )  # fmt: skip
         self.V = self.members.V
         self.warnings = self.members.warnings
         self._lane_edge: dict[str, str] = {}
-        self.zones = Zones(rubberneck, self._edge_of)
+        self.zones = Zones(opts.rubberneck, self._edge_of)
         self._collisions = Collisions()
         self._ending = None  # lanes that end beside a lane that goes on (merging.py)
         self._fn = sense.api_functions(api)
@@ -200,12 +174,12 @@ class Plugin(StepListener):
         # behind it, 0.1 s after getLeader first reported it). SUMO's safe speed sees every
         # vehicle on the sublanes a vehicle covers, so with sublanes it caps the model on
         # every lane, not only near junctions.
-        self.modes = ("everywhere" if not lane_lists and right_of_way == "junctions"
-                      else right_of_way)  # fmt: skip
+        self.modes = ("everywhere" if not lane_lists and opts.right_of_way == "junctions"
+                      else opts.right_of_way)  # fmt: skip
         self._relieve_closing = not lane_lists and self.modes == "everywhere"
-        self._sensor = sense.Sensor(self._fn, self.lookahead, lane_lists,
+        self._sensor = sense.Sensor(self._fn, opts.lookahead, lane_lists,
                                     sense.junction_entries(api))  # fmt: skip
-        self.ahead = Ahead(api, self.lookahead, self._sensor.code)
+        self.ahead = Ahead(api, opts.lookahead, self._sensor.code)
         self.setID(None)
         # The vTypes a model drives wholly carry their vehicles' SUMO settings from now on
         # (vtype_settings.carry), so that SUMO's insertion judges gaps with them too. '@' marks
@@ -274,7 +248,7 @@ class Plugin(StepListener):
                 "SUMO does not check collisions inside junctions: start it with "
                 "--collision.check-junctions true to see them"
             )
-        if (counts_at_contact(self.min_gap)
+        if (counts_at_contact(self.options.min_gap)
                 and float(sim.getOption("collision.mingap-factor")) != 0):  # fmt: skip
             self.members.warn(
                 "min_gap d0: SUMO counts every gap below d0 as a collision: start it with "
@@ -345,12 +319,12 @@ class Plugin(StepListener):
                     self._refresh(i, r.lanes[i], r.pos[i])
                     moved.add(i)
         fresh = V["fresh"]
-        fresh |= accounting.cut_ins(c, V, r, moved, self._fn["lane"], self.lookahead)
+        fresh |= accounting.cut_ins(c, V, r, moved, self._fn["lane"], self.options.lookahead)
         v = r.v
         v_max = np.minimum(r.allowed, V["v_cap"])
         d, dv = r.d.copy(), r.dv.copy()
         # Standing virtual leaders: stops, lane ends and lights, where they brake harder.
-        obstacle, light_gap = constraints.obstacles(V, self.ahead, r, self.lookahead)
+        obstacle, light_gap = constraints.obstacles(V, self.ahead, r, self.options.lookahead)
         constraints.lights(V, self._accelerations, v, d, v_max, obstacle, light_gap)
         virtual = np.zeros(n, dtype=bool)
         a_real = np.full(n, np.inf)  # the model's acceleration behind its real leader
@@ -376,7 +350,7 @@ class Plugin(StepListener):
         limited, limit_near = constraints.limits_ahead(V, self.ahead, r, a, v_next, self.dt)
         limited |= eased
         yielded = [""] * n
-        if self.cooperate:
+        if self.options.cooperate:
             for i, m in self._yields(v, d, v_max, a, v_next, r.pos):
                 yielded[i] = m
         c.cut_in_relief += constraints.relieve_cut_ins(V, fresh, virtual, v, d, dv, a, v_next,

@@ -12,7 +12,6 @@ import contextlib
 import math
 import time
 from pathlib import Path
-from typing import NamedTuple
 
 from .. import io
 from ..errors import InputError, RunError
@@ -21,7 +20,8 @@ from ..run import open_directory, versions, write_json
 from ..sumo.tools import sumo_binary
 from . import sumocfg
 from .assign import Choice
-from .controller import DEFAULT_LOOKAHEAD, Plugin
+from .controller import Plugin
+from .options import DEFAULTS, Options
 
 OUTPUTS = ("summary.json", "run.sumocfg", "sumo.log", "statistics.xml")
 
@@ -36,33 +36,12 @@ def _api(gui: bool):
     return libsumo
 
 
-def run(
-    req: sumocfg.Request,
-    gui: bool = False,
-    rubberneck=(),
-    lookahead: float = DEFAULT_LOOKAHEAD,
-    cooperate: bool = True,
-    right_of_way: str = "junctions",
-    plan_decel: str = "vtype",
-    min_gap: str = "half",
-) -> dict:
-    """Run the scenario of `req` to its end with the plugin; return the summary."""
+def run(req: sumocfg.Request, gui: bool = False, options: Options = DEFAULTS) -> dict:
+    """Run the scenario of `req` to its end with the plugin driving by `options`; return the
+    summary."""
     out = Path(req.out)
-    options = Options(tuple(rubberneck), lookahead, cooperate, right_of_way, plan_decel,
-                      min_gap)  # fmt: skip
     with open_directory(out):  # one run per directory
         return _run(req, out, gui, options)
-
-
-class Options(NamedTuple):
-    """The Plugin's options of one run (controller.Plugin says what each does)."""
-
-    rubberneck: tuple
-    lookahead: float
-    cooperate: bool
-    right_of_way: str
-    plan_decel: str
-    min_gap: str
 
 
 def _zone(z) -> dict:
@@ -112,7 +91,7 @@ def _run(req, out: Path, gui: bool, opts: Options) -> dict:
         mapping = {t: Choice(a.model, res.shares[t]) for t, a in res.assignments.items()}
         settings = req.settings  # by vType or distribution: the plugin expands them
         plugin = Plugin(api, seed=req.seed or 0, vtypes=mapping, settings=settings,
-                        distributions=res.distributions, **opts._asdict())  # fmt: skip
+                        distributions=res.distributions, **opts.keywords())  # fmt: skip
         # "everywhere" where the config turns on SUMO's sublane model (Plugin.modes)
         summary["right_of_way_applied"] = plugin.modes
         sim = api.simulation

@@ -17,8 +17,6 @@ would be lost, so each change keeps it (`speed_factor_kept`).
 from contextlib import contextmanager
 from typing import NamedTuple
 
-from ..errors import InputError
-
 # SUMO's minGap of the controlled vehicles, as a fraction of the model's d0. SUMO registers
 # a collision when a gap falls below the follower's minGap: with minGap = d0, every
 # undershoot of the model's standstill gap in a queue by a few cm counted as one (measured
@@ -46,13 +44,6 @@ def counts_at_contact(min_gap: str) -> bool:
     collisions at contact (`collision.mingap-factor 0`): at minGap = d0, SUMO would count
     every gap below the model's d0 as one."""
     return MIN_GAP[min_gap] >= 1.0
-
-
-def check_choice(value: str, allowed, name: str) -> None:
-    """InputError naming `name` (the option or argument) unless `value` is in `allowed`
-    (PLAN_DECEL, MIN_GAP)."""
-    if value not in allowed:
-        raise InputError(f"{name} must be one of {', '.join(allowed)} (got {value!r})")
 
 
 @contextmanager
