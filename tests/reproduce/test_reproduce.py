@@ -1,8 +1,14 @@
-"""`reproduce` on a tiny plan: every stage runs and report.md holds the claims table."""
+"""`reproduce` on a tiny plan: every stage runs and report.md holds the claims table; one
+open-road run, one label: summary.json, the sweep table, the report's claim rows and its
+pattern section all read the classifier's label and never relabel (issue 13)."""
+
+import json
+from collections import Counter
 
 import pandas as pd
 import pytest
 
+from sumo_iidm.analysis.classify import OPEN_ROAD_LABELS
 from sumo_iidm.cli import build_parser
 from sumo_iidm.reproduce import report
 from sumo_iidm.reproduce.claims import OUTCOMES, Claim, evaluate, paper_claims, sumo_claims
@@ -95,13 +101,21 @@ def test_cli_registers_reproduce():
     assert args.quick and args.handler is not None
 
 
+def tiny_plan() -> Plan:
+    """The tiny plan with open-road runs of 600 s: long enough for the bottleneck to form
+    its pattern, so that the open-road runs' labels differ."""
+    plan = Plan.tiny()
+    plan.open_road_duration_s = 600.0
+    return plan
+
+
 @pytest.fixture(scope="module")
 def tiny(tmp_path_factory):
     out = tmp_path_factory.mktemp("rep")
-    return out, report.reproduce(out, Plan.tiny())
+    return out, report.reproduce(out, tiny_plan())
 
 
-@pytest.mark.slow  # the tiny report: every job of the plan, about 50 s on 2 cores
+@pytest.mark.slow  # the tiny report: every job of the plan, about 60 s on 2 cores
 def test_report_has_one_row_per_claim_and_the_figures(tiny):
     out, path = tiny
     text = path.read_text()
@@ -143,7 +157,7 @@ def test_the_quick_report_finds_every_claim_as_the_readme_states_it(tmp_path):
 def test_rerun_reuses_the_finished_jobs(tiny):
     out, _ = tiny
     before = {p: p.stat().st_mtime_ns for p in out.glob("jobs/*/runs/*/summary.json")}
-    report.reproduce(out, Plan.tiny())
+    report.reproduce(out, tiny_plan())
     after = {p: p.stat().st_mtime_ns for p in out.glob("jobs/*/runs/*/summary.json")}
     assert before == after and before
 
@@ -200,3 +214,56 @@ def test_claims_side_by_side_and_the_count_of_claims_that_hold():
     assert "range 2 of 2; literal 0 of 2" in text
     row = next(ln for ln in text.splitlines() if ln.startswith("| 4c | fig5a"))
     assert "| mTrue | 0.50 | yes | mNone | 0.50 | undecided | holds |" in row
+
+
+def _summary_label(run_dir):
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["complete"]
+    return summary["classification"]["label"], summary["classification"]["thresholds"]
+
+
+@pytest.mark.slow  # needs the tiny report
+def test_the_report_gives_each_open_road_run_its_summary_label(tiny):
+    out, _ = tiny
+    claims = pd.read_csv(out / "claims.csv").set_index("key")
+    seen = set()
+    for key in report.ROAD_PANELS:
+        job = out / "jobs" / key
+        table = pd.read_parquet(job / "sweep.parquet")
+        labels = []
+        for r in table.to_dict("records"):
+            label, th = _summary_label(job / "runs" / r["run_id"])
+            assert label in OPEN_ROAD_LABELS
+            # the run's own thresholds: free flow relative to its inflow, recorded
+            assert th["v_free_kmh"] == pytest.approx(
+                th["open_road_free_fraction"] * th["inflow_speed_kmh"]
+            )
+            assert r["label"] == label
+            labels.append(label)
+        seen.update(labels)
+        for label, n in Counter(labels).items():
+            assert f"{label} x{n}" in claims.loc[key, "measured"]
+    assert len(seen) >= 2  # the runs show different patterns: equal labels are no accident
+
+
+@pytest.mark.slow  # needs the tiny report
+def test_the_pattern_section_counts_the_summary_labels(tiny):
+    out, _ = tiny
+    where = out / "patterns"
+    freq = pd.read_csv(where / "patterns-tiny.csv")
+    table = pd.read_parquet(where / "patterns-tiny" / "sweep.parquet")
+    counts = Counter()
+    for r in table.to_dict("records"):
+        label, _ = _summary_label(where / "patterns-tiny" / "runs" / r["run_id"])
+        counts[(r["bottleneck.gamma"], r["bottleneck.phi"], label)] += 1
+    for (g, ph, label), n in counts.items():
+        cell = freq[(freq["bottleneck.gamma"] == g) & (freq["bottleneck.phi"] == ph)].iloc[0]
+        assert cell[label] == n
+    text = (out / "report.md").read_text()
+    assert "## Pattern diagrams at the rubbernecking bottleneck" in text
+    assert "(patterns/patterns-tiny.png)" in text
+    assert (where / "patterns-tiny.png").is_file()
+    for fig in ("5a", "5b", "5c", "5d"):
+        table = pd.read_parquet(where / "points" / f"fig{fig}" / "sweep.parquet")
+        label, _ = _summary_label(where / "points" / f"fig{fig}" / "runs" / table["run_id"][0])
+        assert f"| {fig} |" in text and f"{label} x1" in text
