@@ -154,7 +154,7 @@ class Plugin(StepListener):
         self.members = Membership(
             api, seed, per_vtype(choices(vtypes), self.distributions),
             per_vtype({k: dict(v) for k, v in (settings or {}).items()}, self.distributions),
-            self.counts, self.dt, opts.plan_decel, opts.min_gap,
+            self.counts, self.dt, opts,
         )  # fmt: skip
         self.V = self.members.V
         self.warnings = self.members.warnings

@@ -16,6 +16,7 @@ from ..engine.step import stepper
 from . import vtype_settings
 from .assign import Assignment, assign, chosen, declared_params
 from .constraints import FREE_MODE, SUMO_SPEED_MODE
+from .options import DEFAULTS, Options
 from .vehicles import Vehicles
 from .vtype_settings import MIN_GAP, carry, headway_free, min_gap, on_vehicle
 
@@ -73,14 +74,13 @@ class Membership:
 
     choices: vType -> assign.Choice (distributions already expanded); settings: vType ->
     {parameter: value}; `counts` (accounting.Counts) gets the vehicles and vTypes taken;
-    plan_decel: one of vtype_settings.PLAN_DECEL; min_gap: one of vtype_settings.MIN_GAP.
+    of the plugin's `options` (options.Options) it uses plan_decel and min_gap.
     """
 
     def __init__(self, api, seed: int, choices: dict, settings: dict, counts, dt: float,
-                 plan_decel: str = "vtype", min_gap: str = "half"):  # fmt: skip
+                 options: Options = DEFAULTS):  # fmt: skip
         self.api = api
-        self.plan_decel = plan_decel
-        self.min_gap = min_gap
+        self.options = options
         self.seed = seed
         self.choices = choices
         self.settings = settings
@@ -112,8 +112,8 @@ class Membership:
                      None)  # fmt: skip
             if g is None:
                 g = len(groups)
-                groups.append(Group(a, a.params.b if self.plan_decel == "b" else None,
-                                    MIN_GAP[self.min_gap]))  # fmt: skip
+                groups.append(Group(a, a.params.b if self.options.plan_decel == "b" else None,
+                                    MIN_GAP[self.options.min_gap]))  # fmt: skip
             share = choice.share if choice is not None else 1.0
             self.counts.per_vtype.setdefault(vtype, 0)
             self._saved[vtype] = vtype_settings.saved(self.api, vtype)
@@ -140,7 +140,7 @@ class Membership:
                 f"vType {vtype!r}: minGap {min_gap:g} m differs from the model's d0 "
                 f"{a.params.d0:g} m; the model keeps d0 (its controlled vehicles get minGap "
                 + ("= d0 / 2 for SUMO's collision check and gap acceptance)"
-                   if self.min_gap == "half" else "= d0)")
+                   if self.options.min_gap == "half" else "= d0)")
             )
 
     def take(self, vid: str) -> None:
