@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from sumo_iidm.plugin import ahead as ahead_module
+from sumo_iidm.plugin.vehicles import Vehicles
 from sumo_iidm.sumo.nets import netconvert_binary
 
 NODES = """<nodes>
@@ -64,37 +65,58 @@ def entry_speed(track, lane):
     return next(s for _t, ln, _x, s in track if ln == lane)
 
 
+def b_limits(at: dict):
+    """A `drive` hook that sets b's speed limit through TraCI: {time s: limit m/s}."""
+
+    def hook(api):
+        t = api.simulation.getTime()
+        for when, limit in at.items():
+            if abs(t - when) < 1e-9:
+                api.lane.setMaxSpeed("b_0", limit)
+
+    return hook
+
+
+def assert_met_gently_at_5(track, counts):
+    """The vehicle entered b at 5 m/s, never braking harder than b, with no override."""
+    assert entry_speed(track, "b_0") <= 5.0 + 0.05
+    speeds = np.array([s for *_, s in track])
+    assert np.diff(speeds).min() / 0.1 >= -1.5 - 1e-6
+    assert counts.overridden == 0
+
+
 def test_a_speed_limit_set_during_the_run_ahead_is_met_braking_gently(road, sumo_simulation):
     """At 10 s (the vehicle 800 m before b) b's limit is set to 5 m/s through TraCI. The
     vehicle, whose route ahead was read when it entered a, meets it at 5 m/s braking at
     most b (1.5 m/s^2 and rounding); had it kept the limit it read on entering a, it would
     enter b at 20 m/s."""
 
-    def lower(api):
-        if abs(api.simulation.getTime() - 10.0) < 1e-9:
-            api.lane.setMaxSpeed("b_0", 5.0)
+    with sumo_simulation(road, seed=1) as (api, plugin):
+        track = drive(api, plugin, 80.0, b_limits({10.0: 5.0}))
+        counts = plugin.counts
+    assert_met_gently_at_5(track, counts)
+    assert counts.limit_braking_steps > 50
+
+
+def test_a_lower_limit_ahead_lowered_again_during_the_run_is_met_at_its_new_value(
+    road, sumo_simulation
+):
+    """b starts at 10 m/s, a limit ahead the vehicle brakes for from the start (its limit
+    lane); at 10 s it is lowered to 5 m/s. The limit lane stays the same, and the braking
+    follows the limit's new value (the plugin keeps each limit lane's limit cached): the
+    vehicle enters b at 5 m/s, braking at most b. With the value read at the start it would
+    enter at 10 m/s."""
 
     with sumo_simulation(road, seed=1) as (api, plugin):
-        track = drive(api, plugin, 80.0, lower)
-        counts = plugin.counts
-    assert entry_speed(track, "b_0") <= 5.0 + 0.05
-    speeds = np.array([s for *_, s in track])
-    assert np.diff(speeds).min() / 0.1 >= -1.5 - 1e-6
-    assert counts.limit_braking_steps > 50 and counts.overridden == 0
+        track = drive(api, plugin, 80.0, b_limits({0.0: 10.0, 10.0: 5.0}))
+        assert_met_gently_at_5(track, plugin.counts)
 
 
 def test_a_limit_raised_during_the_run_is_no_longer_braked_for(road, sumo_simulation):
     """b starts at 5 m/s; at 5 s it is raised back to 20 m/s: the vehicle keeps its speed."""
 
-    def change(api):
-        t = api.simulation.getTime()
-        if abs(t) < 1e-9:
-            api.lane.setMaxSpeed("b_0", 5.0)
-        elif abs(t - 5.0) < 1e-9:
-            api.lane.setMaxSpeed("b_0", 20.0)
-
     with sumo_simulation(road, seed=1) as (api, plugin):
-        track = drive(api, plugin, 80.0, change)
+        track = drive(api, plugin, 80.0, b_limits({0.0: 5.0, 5.0: 20.0}))
     assert entry_speed(track, "b_0") > 19.0
 
 
@@ -189,3 +211,40 @@ def test_above_the_limit_a_free_vehicle_brakes_at_b_and_a_close_leader_still_bra
     assert a[0] == pytest.approx(-P.b) and v_next[0] == pytest.approx(20.0 - 0.1 * P.b)
     assert a[1] == pytest.approx(max(acc(np.array([1]), v, d, dv, v_max)[0], leader_only))
     assert a[1] < -P.b and v_next[2] == pytest.approx(8.0 + 0.1 * a[2])
+
+
+def test_each_vehicle_reads_the_state_of_its_own_light_and_link():
+    """Two lights of different state lengths, read once each into one table: a vehicle gets
+    its own link's letter (r red, y yellow, G go), a link beyond its light's state (possible
+    after a programme change) and a vehicle not near its light or without one get GO."""
+    read = []
+
+    class Lights:
+        @staticmethod
+        def getRedYellowGreenState(tls):
+            read.append(tls)
+            return {"A": "rGy", "B": "GGGGGr"}[tls]
+
+    class Api:
+        trafficlight = Lights
+
+    ahead = ahead_module.Ahead.__new__(ahead_module.Ahead)
+    ahead.api, ahead.lights = Api, ["A", "B"]
+    V = Vehicles()
+    cases = [  # (light, link, near) -> code
+        ((0, 0, True), ahead_module.RED_CODE),
+        ((0, 1, True), ahead_module.GO_CODE),
+        ((0, 2, True), ahead_module.YELLOW_CODE),
+        ((0, 4, True), ahead_module.GO_CODE),  # within B's state's length, beyond A's
+        ((1, 5, True), ahead_module.RED_CODE),
+        ((1, 0, True), ahead_module.GO_CODE),
+        ((1, 5, False), ahead_module.GO_CODE),
+        ((-1, -1, True), ahead_module.GO_CODE),
+        ((0, 0, True), ahead_module.RED_CODE),
+    ]
+    for k, ((tls, link, _near), _code) in enumerate(cases):
+        V.add(f"v{k}", tls=tls, tls_link=link)
+    near = np.array([near for (_t, _l, near), _c in cases])
+    codes = ahead.light_codes(V, near)
+    assert codes.tolist() == [code for _case, code in cases]
+    assert sorted(read) == ["A", "B"]  # each light once

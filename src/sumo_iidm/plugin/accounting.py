@@ -222,11 +222,13 @@ def applied(counts: Counts, api, V, r, last, step: int, dt: float) -> None:
     off = np.flatnonzero(np.abs(r.v - sent) > TOL_V)  # NaN (nothing commanded) compares False
     if not off.size:
         return
-    where = last.index() if last is not None else {}
+    # The previous step's record lists the vehicles in this step's order unless one left.
+    same = last is not None and last.ids == V.ids
+    where = {} if same or last is None else last.index()
     counts.overridden += off.size
     for i in off.tolist():
         vid = V.ids[i]
-        k = where.get(vid)
+        k = i if same else where.get(vid)
         why = "other" if k is None else cause(api, vid, float(r.v[i]), last, k)
         counts.overridden_by_cause[why] += 1
         if counts.first_override is None:

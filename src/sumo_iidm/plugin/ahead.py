@@ -50,6 +50,18 @@ class Passage(NamedTuple):
     foes: bool  # any of the connections has foes
 
 
+class Path(NamedTuple):
+    """The lanes a leader search passes from a vehicle's lane (`Ahead._lane_path`)."""
+
+    starts: tuple  # m, where each lane starts, as positions on the vehicle's lane (ascending)
+    codes: tuple  # each lane's number (sense.Sensor.code)
+    end: float  # m, up to here the lanes are all there is (inf: to the horizon or route's end)
+
+
+def _path(pairs: list, end: float) -> Path:
+    return Path(tuple(s for s, _ in pairs), tuple(c for _, c in pairs), end)
+
+
 class Ahead:
     """Route-ahead facts of the controlled vehicles, and the registries they index."""
 
@@ -60,9 +72,8 @@ class Ahead:
         self.has_tls = api.trafficlight.getIDCount() > 0
         self.lights: list[str] = []  # tls index -> id
         self._light_index: dict[str, int] = {}
-        self._rows: dict[str, np.ndarray] = {}  # a light's state -> GO_CODE/YELLOW_CODE/RED_CODE per link
-        self._state: dict[int, np.ndarray] = {}  # tls index -> its row this step
         self.lanes: list[str] = []  # limit_lane index -> lane id
+        self._lane_speed = np.empty(64)  # limit_lane index -> its limit, as in _speed
         self._lane_index: dict[str, int] = {}
         self._length: dict[str, float] = {}
         self._foes: dict[str, bool] = {}
@@ -130,6 +141,9 @@ class Ahead:
         if k is None:
             k = self._lane_index[lane] = len(self.lanes)
             self.lanes.append(lane)
+            if k == self._lane_speed.shape[0]:
+                self._lane_speed = np.concatenate((self._lane_speed, np.empty(k)))
+            self._lane_speed[k] = self._max_speed(lane)
         return k
 
     # ---- one vehicle, when its lane changes ---------------------------------------------------
@@ -196,6 +210,9 @@ class Ahead:
             if now != self._speed.get(ln):
                 self._speed[ln] = now
                 changed.add(ln)
+                k = self._lane_index.get(ln)
+                if k is not None:
+                    self._lane_speed[k] = now
         route_of = self.api.vehicle.getRouteID
         stale = [i for i, (vid, w, route) in enumerate(zip(V.ids, V.watched, V.routes,
                                                             strict=True))
@@ -245,13 +262,11 @@ class Ahead:
         return math.inf
 
     def _lane_path(self, best_lanes, lane: str, route, index: int):
-        """The lanes a leader search from `lane` passes within the horizon, as ([(start,
-        lane code)...], end), the way SUMO's getLeader searches: the rest of a junction's
-        internal lanes, then the lane's best continuation (getBestLanes), then on along the
-        route's edges (`route`, the vehicle at `index`) by the first link to each, with the
-        internal lanes between. `end` is the position on `lane` up to which the list is all
-        there is: inf where it reaches the horizon or the route's end. None where the
-        continuation is unknown. Lanes are numbered by the sensor (`code`)."""
+        """The lanes a leader search from `lane` passes within the horizon, as a `Path`, the
+        way SUMO's getLeader searches: the rest of a junction's internal lanes, then the
+        lane's best continuation (getBestLanes), then on along the route's edges (`route`,
+        the vehicle at `index`) by the first link to each, with the internal lanes between.
+        None where the continuation is unknown. Lanes are numbered by the sensor (`code`)."""
         path = []
         at = self.length(lane)
         reach = at + self.horizon  # far enough for every position on `lane`
@@ -260,7 +275,7 @@ class Ahead:
         while cur.startswith(":"):
             links = self.links(cur)
             if not links:
-                return path, at
+                return _path(path, at)
             nxt = links[0][0]
             # An internal junction (e.g. a left turn's waiting position) has internal lanes
             # of its own between this one and the next.
@@ -280,7 +295,7 @@ class Ahead:
         j = index + len(cont)  # the route's edge after the continuation's last lane
         while True:
             if at > reach:
-                return path, math.inf
+                return _path(path, math.inf)
             if lanes:
                 nxt = lanes.pop(0)
             elif j < len(route):
@@ -289,12 +304,12 @@ class Ahead:
                 if not nxt:
                     # No link from this lane to the route's next edge: SUMO's search ends
                     # here too (MSLane::succLinkSec), the vehicle must change lanes first.
-                    return path, math.inf
+                    return _path(path, math.inf)
             else:
-                return path, math.inf  # the route ends: nothing lies beyond
+                return _path(path, math.inf)  # the route ends: nothing lies beyond
             via = self.via(prev, nxt) if nxt else None
             if via is None:
-                return path, at  # no link between them: SUMO's search may know more
+                return _path(path, at)  # no link between them: SUMO's search may know more
             for internal in via:
                 path.append((at, code(internal)))
                 at += self.length(internal)
@@ -344,27 +359,25 @@ class Ahead:
     # ---- every step, for all controlled vehicles at once ---------------------------------------
 
     def light_codes(self, V: Vehicles, near: np.ndarray) -> np.ndarray:
-        """GO_CODE, YELLOW_CODE or RED_CODE per vehicle for its next light (GO_CODE without one), reading the
-        state of each light that a vehicle in `near` refers to, once."""
+        """GO_CODE, YELLOW_CODE or RED_CODE per vehicle for its next light (GO_CODE without
+        one), reading the state of each light that a vehicle in `near` refers to, once."""
         out = np.zeros(len(V), dtype=np.int8)
         tls = V["tls"]
         idx = np.flatnonzero(near & (tls >= 0))
         if not idx.size:
             return out
+        get_state, lights = self.api.trafficlight.getRedYellowGreenState, self.lights
+        k_of = tls[idx]
+        read = sorted(set(k_of.tolist()))  # (np.unique costs several times as much here)
+        which = np.searchsorted(np.array(read), k_of)
+        states = [get_state(lights[k]) for k in read]
+        # One row of link states per light read, padded with "G" (GO_CODE) to the longest.
+        width = max(map(len, states))
+        chars = "".join(state.ljust(width, "G") for state in states).encode("ascii")
+        table = _CODE[np.frombuffer(chars, np.uint8)].reshape(len(states), width)
         links = V["tls_link"][idx]
-        get_state = self.api.trafficlight.getRedYellowGreenState
-        rows = self._rows
-        for k in set(tls[idx].tolist()):
-            state = get_state(self.lights[k])
-            row = rows.get(state)  # a programme has few states: convert each once
-            if row is None:
-                row = rows[state] = _CODE[np.frombuffer(state.encode("ascii"), np.uint8)]
-            self._state[k] = row
-        state_of = self._state
-        out[idx] = [
-            state_of[k][j] if j < state_of[k].shape[0] else GO_CODE
-            for k, j in zip(tls[idx].tolist(), links.tolist(), strict=True)
-        ]
+        valid = links < width  # a link beyond its light's state: no light
+        out[idx[valid]] = table[which[valid], links[valid]]
         return out
 
     def lane_limits(self, V: Vehicles, near: np.ndarray) -> np.ndarray:
@@ -373,9 +386,6 @@ class Ahead:
         out = np.full(len(V), np.inf)
         lanes = V["limit_lane"]
         use = near & (lanes >= 0)
-        if not use.any():
-            return out
-        speeds = {k: self._max_speed(self.lanes[k]) for k in np.unique(lanes[use]).tolist()}
-        idx = np.flatnonzero(use)
-        out[idx] = [speeds[k] for k in lanes[idx].tolist()]
+        if use.any():
+            out[use] = self._lane_speed[lanes[use]]
         return out

@@ -258,25 +258,27 @@ class Sensor:
                 ask.append(i)  # just changed lanes: its path is read after this step
                 continue
             here = pos_l[i]
-            for start, ln in path[0]:
-                if start - here > lookahead:
-                    break  # nothing within the look-ahead
-                j = rearmost.get(ln)
-                if j is None:
-                    continue
-                lid = everyone[j]
-                mine = j < n
-                gap = start + pos_l[j] - (length_l[j] if mine else get_length(lid)) - here
-                if gap <= 0.0:
-                    ask.append(i)  # overlapping lane shapes in a junction: SUMO measures
-                elif gap <= lookahead:
-                    leaders[i] = lid
-                    d[i] = gap
-                    dv[i] = (v_l[j] if mine else get_speed(lid)) - v_l[i]
-                break
-            else:
-                if path[1] - here < lookahead:
+            # The first occupied lane of the path (starts ascend: if it lies beyond the
+            # look-ahead, so does every later one).
+            ln = next(filter(rearmost.__contains__, path.codes), None)
+            if ln is None:
+                starts = path.starts
+                if (not starts or starts[-1] - here <= lookahead) and path.end - here < lookahead:
                     ask.append(i)  # the list ends short of the look-ahead: SUMO searches on
+                continue
+            start = path.starts[path.codes.index(ln)]
+            if start - here > lookahead:
+                continue  # nothing within the look-ahead
+            j = rearmost[ln]
+            lid = everyone[j]
+            mine = j < n
+            gap = start + pos_l[j] - (length_l[j] if mine else get_length(lid)) - here
+            if gap <= 0.0:
+                ask.append(i)  # overlapping lane shapes in a junction: SUMO measures
+            elif gap <= lookahead:
+                leaders[i] = lid
+                d[i] = gap
+                dv[i] = (v_l[j] if mine else get_speed(lid)) - v_l[i]
         return ask
 
     def _ask(self, ask, V, lanes, v, leaders, d, dv) -> None:
@@ -314,7 +316,7 @@ class Sensor:
 
         def on_way(lane: str) -> bool:
             code = self._code.get(lane)
-            return lane in watched or (code is not None and any(c == code for _, c in path[0]))
+            return lane in watched or (code is not None and code in path.codes)
 
         if on_way(internal):
             return False

@@ -58,8 +58,8 @@ FIELDS = {
 LISTS = {
     "lanes": "",  # the lane at the last refresh ("": none yet, read what lies ahead)
     "leaders": "",  # the leader read last step ("": none)
-    # ([(start, lane code), ...], end) of the lanes a leader search from the lane passes,
-    # for the front vehicle of a lane (ahead.py); None: unknown (SUMO's getLeader)
+    # the lanes a leader search from the lane passes (ahead.Path), for the front vehicle of
+    # a lane; None: unknown (SUMO's getLeader)
     "paths": None,
     "watched": None,  # the lanes its route ahead was read with (ahead.py)
     "routes": "",  # ... and the id of that route
