@@ -1,6 +1,7 @@
-"""`reproduce` on a tiny plan: every stage runs and report.md holds the claims table; one
-open-road run, one label: summary.json, the sweep table, the report's claim rows and its
-pattern section all read the classifier's label and never relabel (issue 13)."""
+"""`reproduce` on the quick plan: every stage runs, report.md holds the claims table, and
+each claim comes out as the README states it; one open-road run, one label: summary.json,
+the sweep table, the report's claim rows and its pattern section all read the
+classifier's label and never relabel (issue 13)."""
 
 import json
 from collections import Counter
@@ -10,7 +11,7 @@ import pytest
 
 from sumo_iidm.analysis.classify import OPEN_ROAD_LABELS
 from sumo_iidm.cli import build_parser
-from sumo_iidm.reproduce import report
+from sumo_iidm.reproduce import patterns, report
 from sumo_iidm.reproduce.claims import OUTCOMES, Claim, evaluate, paper_claims, sumo_claims
 from sumo_iidm.reproduce.plan import Plan
 
@@ -101,23 +102,24 @@ def test_cli_registers_reproduce():
     assert args.quick and args.handler is not None
 
 
-def tiny_plan() -> Plan:
-    """The tiny plan with open-road runs of 600 s: long enough for the bottleneck to form
-    its pattern, so that the open-road runs' labels differ."""
-    plan = Plan.tiny()
-    plan.open_road_duration_s = 600.0
+def quick_plan() -> Plan:
+    """`reproduce --quick` without the SUMO rows and the OpenACC section, which have tests
+    of their own: every stage of the paper's jobs, about 3 min on 2 cores."""
+    plan = Plan.quick()
+    plan.sumo = False
+    plan.validation = None
     return plan
 
 
 @pytest.fixture(scope="module")
-def tiny(tmp_path_factory):
+def quick(tmp_path_factory):
     out = tmp_path_factory.mktemp("rep")
-    return out, report.reproduce(out, tiny_plan())
+    return out, report.reproduce(out, quick_plan())
 
 
-@pytest.mark.slow  # the tiny report: every job of the plan, about 60 s on 2 cores
-def test_report_has_one_row_per_claim_and_the_figures(tiny):
-    out, path = tiny
+@pytest.mark.slow  # the quick report
+def test_report_has_one_row_per_claim_and_the_figures(quick):
+    out, path = quick
     text = path.read_text()
     claims = pd.read_csv(out / "claims.csv")
     section = text.split("## Claims", 1)[1].split("\n## ", 1)[0]  # other sections have tables
@@ -125,10 +127,9 @@ def test_report_has_one_row_per_claim_and_the_figures(tiny):
     assert len(table) == 1 + len(claims)  # header + one row per claim
     keys = set(claims["key"])
     assert {"fig1-Kc", "fig3-branches", "fig2a", "fig4b", "fig4d", "fig5a", "fig6-50"} <= keys
-    # Every reference claim was decided, but fig3-sync: the tiny grid (15, 45 veh/km) has
-    # no density between K_1 and K_2, and a claim on no runs is undecided.
-    undecided = claims[~claims["holds"].isin([True, False])]
-    assert list(undecided["key"]) == ["fig3-sync"] and undecided["measured"].item() == "P(S) = 0/0"
+    # Every reference claim was decided: the grid (every 3 veh/km) has densities between
+    # K_1 and K_2 for fig3-sync, and a claim on no runs would be undecided.
+    assert claims["holds"].isin([True, False]).all(), claims[["key", "holds", "measured"]]
     assert "K_c" in text and "K_1" in text and "K_2" in text
     assert "## Wide moving jams and synchronized flow, measured" in text  # reproduce/jams.py
     names = ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "fig6-models", "fig7-50", "scatter")
@@ -137,27 +138,23 @@ def test_report_has_one_row_per_claim_and_the_figures(tiny):
         assert f"({name}.png)" in text
 
 
-@pytest.mark.slow
-def test_the_quick_report_finds_every_claim_as_the_readme_states_it(tmp_path):
-    # `reproduce --quick` (without the SUMO rows and the OpenACC section, which have tests
-    # of their own): each claim with a stated outcome (claims.py `expected`: the README's
-    # reproduced claims and its known limitations) must come out as stated. About 2 min.
-    plan = Plan.quick()
-    plan.sumo = False
-    plan.validation = None
-    report.reproduce(tmp_path, plan)
-    claims = pd.read_csv(tmp_path / "claims.csv")
+@pytest.mark.slow  # the quick report
+def test_the_quick_report_finds_every_claim_as_the_readme_states_it(quick):
+    # Each claim with a stated outcome (claims.py `expected`: the README's reproduced claims
+    # and its known limitations) must come out as stated.
+    out, _ = quick
+    claims = pd.read_csv(out / "claims.csv")
     stated = claims[claims["expected"].notna()]
     assert len(stated) >= 28  # Figs 1-7: every 2D-IIDM and 2D-IDM claim states one
     wrong = stated[stated["holds"].astype(str) != stated["expected"].astype(str)]
     assert wrong.empty, wrong[["key", "holds", "expected", "measured"]].to_string()
 
 
-@pytest.mark.slow  # needs the tiny report
-def test_rerun_reuses_the_finished_jobs(tiny):
-    out, _ = tiny
+@pytest.mark.slow  # the quick report
+def test_rerun_reuses_the_finished_jobs(quick):
+    out, _ = quick
     before = {p: p.stat().st_mtime_ns for p in out.glob("jobs/*/runs/*/summary.json")}
-    report.reproduce(out, tiny_plan())
+    report.reproduce(out, quick_plan())
     after = {p: p.stat().st_mtime_ns for p in out.glob("jobs/*/runs/*/summary.json")}
     assert before == after and before
 
@@ -222,9 +219,9 @@ def _summary_label(run_dir):
     return summary["classification"]["label"], summary["classification"]["thresholds"]
 
 
-@pytest.mark.slow  # needs the tiny report
-def test_the_report_gives_each_open_road_run_its_summary_label(tiny):
-    out, _ = tiny
+@pytest.mark.slow  # the quick report
+def test_the_report_gives_each_open_road_run_its_summary_label(quick):
+    out, _ = quick
     claims = pd.read_csv(out / "claims.csv").set_index("key")
     seen = set()
     for key in report.ROAD_PANELS:
@@ -246,23 +243,26 @@ def test_the_report_gives_each_open_road_run_its_summary_label(tiny):
     assert len(seen) >= 2  # the runs show different patterns: equal labels are no accident
 
 
-@pytest.mark.slow  # needs the tiny report
-def test_the_pattern_section_counts_the_summary_labels(tiny):
-    out, _ = tiny
+@pytest.mark.slow  # the quick report
+def test_the_pattern_section_counts_the_summary_labels(quick):
+    out, _ = quick
     where = out / "patterns"
-    freq = pd.read_csv(where / "patterns-tiny.csv")
-    table = pd.read_parquet(where / "patterns-tiny" / "sweep.parquet")
-    counts = Counter()
-    for r in table.to_dict("records"):
-        label, _ = _summary_label(where / "patterns-tiny" / "runs" / r["run_id"])
-        counts[(r["bottleneck.gamma"], r["bottleneck.phi"], label)] += 1
-    for (g, ph, label), n in counts.items():
-        cell = freq[(freq["bottleneck.gamma"] == g) & (freq["bottleneck.phi"] == ph)].iloc[0]
-        assert cell[label] == n
     text = (out / "report.md").read_text()
     assert "## Pattern diagrams at the rubbernecking bottleneck" in text
-    assert "(patterns/patterns-tiny.png)" in text
-    assert (where / "patterns-tiny.png").is_file()
+    for name in patterns.PLAN_DIAGRAMS["quick"]:
+        freq = pd.read_csv(where / f"{name}.csv")
+        axes = list(freq.columns[: list(freq.columns).index("runs")])  # the diagram's cells
+        table = pd.read_parquet(where / name / "sweep.parquet")
+        counts = Counter()
+        for r in table.to_dict("records"):
+            label, _ = _summary_label(where / name / "runs" / r["run_id"])
+            counts[(*(r[a] for a in axes), label)] += 1
+        for (*cell, label), n in counts.items():
+            row = freq[(freq[axes] == cell).all(axis=1)]
+            assert len(row) == 1 and row.iloc[0][label] == n
+        assert sum(counts.values()) == freq["runs"].sum() == len(table)
+        assert f"(patterns/{name}.png)" in text
+        assert (where / f"{name}.png").is_file()
     for fig in ("5a", "5b", "5c", "5d"):
         table = pd.read_parquet(where / "points" / f"fig{fig}" / "sweep.parquet")
         label, _ = _summary_label(where / "points" / f"fig{fig}" / "runs" / table["run_id"][0])

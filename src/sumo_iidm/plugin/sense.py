@@ -140,8 +140,9 @@ class Sensor:
         v = np.fromiter(map(speed, ids), dtype=np.float64, count=n)
         lanes = list(map(lane_of, ids))
         pos = np.fromiter(map(lane_pos, ids), dtype=np.float64, count=n)
-        moved = np.flatnonzero(np.array(lanes, dtype=object)
-                               != np.array(V.lanes, dtype=object)).tolist()  # fmt: skip
+        before = V.lanes
+        moved = ([] if lanes == before else
+                 [i for i, (now, was) in enumerate(zip(lanes, before, strict=True)) if now != was])  # fmt: skip
         # The allowed speed changes with the lane; a limit or speed factor set through
         # TraCI is seen at the next check (`recheck`, once a second, as the limits ahead).
         allowed, get_allowed = V["allowed"], fn["allowed"]
