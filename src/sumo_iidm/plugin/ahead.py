@@ -72,9 +72,8 @@ class Ahead:
         self.has_tls = api.trafficlight.getIDCount() > 0
         self.lights: list[str] = []  # tls index -> id
         self._light_index: dict[str, int] = {}
-        self.lanes: list[str] = []  # limit_lane index -> lane id
+        self._lane_index: dict[str, int] = {}  # a limit lane's id -> its limit_lane index
         self._lane_speed = np.empty(64)  # limit_lane index -> its limit, as in _speed
-        self._lane_index: dict[str, int] = {}
         self._length: dict[str, float] = {}
         self._foes: dict[str, bool] = {}
         self._links: dict[str, tuple] = {}
@@ -139,8 +138,7 @@ class Ahead:
     def _lane(self, lane: str) -> int:
         k = self._lane_index.get(lane)
         if k is None:
-            k = self._lane_index[lane] = len(self.lanes)
-            self.lanes.append(lane)
+            k = self._lane_index[lane] = len(self._lane_index)
             if k == self._lane_speed.shape[0]:
                 self._lane_speed = np.concatenate((self._lane_speed, np.empty(k)))
             self._lane_speed[k] = self._max_speed(lane)

@@ -39,7 +39,7 @@ FIELDS = {
     "in_conflict": (np.bool_, False),  # on a junction's internal lane that has foes
     "lane_code": (np.int64, -1),  # the lane's number (sense.Sensor.code), read with it
     "limit_at": (np.float64, np.inf),  # start of the next lane with a lower speed limit
-    "limit_lane": (np.int64, -1),  # that lane, as an index into Ahead.lanes
+    "limit_lane": (np.int64, -1),  # that lane, as Ahead numbers its limit lanes
     "limit_brake": (np.bool_, False),  # braking for it (constraints.limits_ahead)
     "gap_seen": (np.float64, np.inf),  # the real leader's gap read last step, m
     "fresh": (np.bool_, False),  # its leader is new, and no braking beyond decel asked yet
