@@ -10,6 +10,7 @@ import pandas as pd
 import pytest
 
 from sumo_iidm.analysis.classify import OPEN_ROAD_LABELS
+from sumo_iidm.analysis.fundamental import Critical
 from sumo_iidm.cli import build_parser
 from sumo_iidm.reproduce import patterns, report
 from sumo_iidm.reproduce.claims import OUTCOMES, Claim, evaluate, paper_claims, sumo_claims
@@ -25,6 +26,31 @@ def test_evaluate_gives_the_share_over_seeds():
     assert "2/3" in ev["measured"] and "S+J x1" in ev["measured"]
     none = evaluate(c, [{"complete": False, "reason": "boom"}])
     assert none["holds"] is None and "boom" in none["measured"]
+
+
+def test_fig3_sync_is_undecided_without_a_grid_density_between_k1_and_k2():
+    """fig3-sync counts the homogeneous starts strictly between K_1 and K_2: on a grid with
+    none there (15 and 45 veh/km around K_1 = 30, K_2 = 31) it is undecided, P(S) = 0/0,
+    not false; one S run at 30.5 veh/km decides it."""
+    method = "test"
+    k1 = Critical("K_1", 30.0, (15.0, 45.0), "megajam", method)
+    k2 = Critical("K_2", 31.0, (15.0, 45.0), "homogeneous", method)
+    kc = Critical("K_c", 20.0, (15.0, 45.0), "homogeneous", method)
+    t1 = pd.DataFrame({"traffic.init": ["homogeneous"], "label": ["F"], "min_speed_kmh": [90.0]})
+    g3 = pd.DataFrame({"nominal_density": [15.0, 45.0], "branch": ["homogeneous", "megajam"],
+                       "flow_veh_h": [1500.0, 1200.0]})  # fmt: skip
+
+    def sync(densities):
+        t3 = pd.DataFrame({"traffic.density_veh_km": densities,
+                           "traffic.init": ["homogeneous"] * len(densities),
+                           "label": ["S"] * len(densities)})  # fmt: skip
+        rows = {r["key"]: r for r in report.fd_claims(None, [kc], t1, g3, (k1, k2), t3)}
+        return rows["fig3-sync"]
+
+    none = sync([15.0, 45.0])
+    assert none["holds"] is None and none["p"] is None and none["measured"] == "P(S) = 0/0"
+    one = sync([15.0, 30.5, 45.0])
+    assert one["holds"] is True and one["measured"] == "P(S) = 1/1"
 
 
 def _platoon(label, growth, v=49.0):
