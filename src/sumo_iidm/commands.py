@@ -120,7 +120,7 @@ def _compare(args) -> int:
     if (args.vtype or args.match_params or args.end is not None or args.seeds != "1"
             or args.override_step or settings_from_args(args).differs()):
         raise InputError("--vtype, --seeds, --match-params, --end, --override-step, "
-                         "--plan-decel and --min-gap go with -c USER.sumocfg")
+                         "--plan-decel, --min-gap and --jm-advance go with -c USER.sumocfg")
     from .compare import compare, parse_models
 
     models = parse_models(args.models)

@@ -26,6 +26,7 @@ class Untouchable:
         ("right_of_way", "sometimes"),
         ("plan_decel", "comfortable"),
         ("min_gap", "tight"),
+        ("jm_advance", "1"),
     ],
 )
 def test_a_bad_option_is_refused_by_name_before_sumo_is_touched(name, value):
@@ -43,7 +44,8 @@ def test_the_record_normalises_what_it_is_given_and_names_what_differs():
     assert o.differs() == ["lookahead", "cooperate", "min_gap"]
     assert Options().differs() == []
     assert set(o.keywords()) == {
-        "rubberneck", "lookahead", "cooperate", "right_of_way", "plan_decel", "min_gap"
+        "rubberneck", "lookahead", "cooperate", "right_of_way", "plan_decel", "min_gap",
+        "jm_advance",
     }  # fmt: skip
 
 
@@ -52,8 +54,9 @@ def test_the_record_normalises_what_it_is_given_and_names_what_differs():
     [
         ["compare", "ring", "--min-gap", "d0"],
         ["compare", "ring", "--plan-decel", "b"],
+        ["compare", "ring", "--jm-advance", "vtype"],
     ],
-    ids=["min-gap", "plan-decel"],
+    ids=["min-gap", "plan-decel", "jm-advance"],
 )
 def test_the_plugins_settings_without_a_config_are_refused_in_one_line(argv, tmp_path, capsys):
     """`compare` of a TOML scenario runs no plugin: its SUMO settings go with -c only."""

@@ -12,6 +12,11 @@ The network: the priority grid of `citynets` (one-lane streets, priority junctio
 junctions put vehicles into SAFE mode and out of it again.
 """
 
+import dataclasses
+import hashlib
+import shutil
+import xml.etree.ElementTree as ET
+
 import pytest
 
 from sumo_iidm.plugin.vtype_settings import MIN_GAP
@@ -197,3 +202,97 @@ def test_min_gap_d0_gives_the_controlled_vehicles_minGap_d0_and_detach_takes_it_
     assert checked >= 10, checked
     with pytest.raises(InputError, match="min_gap"):
         Plugin(api=None, min_gap="tight")
+
+
+def _grid_with_jm(grid, directory, values: dict):
+    """A copy of the grid whose member vTypes `values` name set jmAdvance in its file."""
+    directory = directory / grid.directory.name
+    shutil.copytree(grid.directory, directory)
+    types = directory / grid.types.name
+    root = ET.parse(types).getroot()
+    for vt in root.iter("vType"):
+        if vt.get("id") in values:
+            vt.set("jmAdvance", values[vt.get("id")])
+    ET.ElementTree(root).write(types)
+    return dataclasses.replace(grid, directory=directory, config=directory / grid.config.name)
+
+
+@pytest.fixture(scope="module")
+def grid_own_jm(grid, tmp_path_factory):
+    """The grid with one member, private_compact, setting jmAdvance="0.5" in its file."""
+    return _grid_with_jm(grid, tmp_path_factory.mktemp("grid_jm"), {"private_compact": "0.5"})
+
+
+@pytest.mark.parametrize("share", [1.0, 0.5], ids=["whole", "share"])
+def test_jm_advance_0_is_on_every_controlled_vehicles_type_unless_the_vtype_sets_its_own(
+    grid_own_jm, sumo_simulation, share
+):
+    """The default `jm_advance="0"` gives every controlled vehicle's type SUMO's jmAdvance
+    = 0 (it waits at the stop line for a junction foe): a wholly driven vType itself, and a
+    vehicle's own copy (a share's vehicles, SAFE mode's tau). SUMO's own vehicles of a
+    shared vType keep SUMO's default (unset), and the member that sets jmAdvance in its
+    file keeps its value. detach() gives the vTypes back what they did (1 where unset: the
+    same to SUMO). `jm_advance="vtype"` sets nothing."""
+    from sumo_iidm.plugin.vtype_settings import JM_ADVANCE_KEY
+
+    own = "private_compact"
+    checked = copies = 0
+    for jm in ("0", "vtype"):
+        with sumo_simulation(_args(grid_own_jm, 60.0), seed=1, jm_advance=jm,
+                             vtypes={"private": f"2d-iidm:{share}"}) as (api, plugin):  # fmt: skip
+            V, vehicle, vt = plugin.V, api.vehicle, api.vehicletype
+            members = plugin.distributions["private"]
+            assert own in members
+            unset = "0" if jm == "0" else ""
+            while api.simulation.getTime() < 60.0:
+                api.simulationStep()
+                plugin.step()
+            for vid, m in _members_on_road(vehicle, members):
+                if m == own:
+                    want = "0.5"
+                elif vid in V or share == 1.0:
+                    want = unset
+                else:  # SUMO's own vehicle of a shared vType
+                    want = ""
+                tid = vehicle.getTypeID(vid)
+                assert vt.getParameter(tid, JM_ADVANCE_KEY) == want, (jm, vid, tid)
+                checked += vid in V
+                copies += vid in V and "@" in tid
+            for m in members:
+                want = "0.5" if m == own else unset if share == 1.0 else ""
+                assert vt.getParameter(m, JM_ADVANCE_KEY) == want, (jm, m)
+            plugin.detach()
+            after = {m: vt.getParameter(m, JM_ADVANCE_KEY) for m in members}
+            assert after.pop(own) == "0.5"
+            assert set(after.values()) <= {"", "1"}, after
+    assert checked >= 20 and copies >= 5, (checked, copies)
+
+
+def _fingerprint(city, end_s: float, jm: str, sumo_simulation) -> str:
+    """sha256 over every step's ids, speeds and lane positions of all vehicles."""
+    h = hashlib.sha256()
+    with sumo_simulation(_args(city, end_s), seed=1, vtypes={"private": "2d-iidm"},
+                         jm_advance=jm) as (api, plugin):  # fmt: skip
+        vehicle = api.vehicle
+        while api.simulation.getTime() < end_s:
+            plugin.step()
+            api.simulationStep()
+            for vid in sorted(vehicle.getIDList()):
+                h.update(f"{vid} {vehicle.getSpeed(vid)!r} {vehicle.getLanePosition(vid)!r}"
+                         .encode())  # fmt: skip
+    return h.hexdigest()
+
+
+def test_jm_advance_0_drives_as_jmadvance_0_in_the_files_and_not_as_sumos_default(
+    grid, tmp_path, sumo_simulation
+):
+    """What the plugin sets at run time, SUMO acts on: the default run on the grid's own
+    files is the same, step for step, as a run whose member vTypes have jmAdvance="0" in
+    their file (with `jm_advance="vtype"`, which keeps them), and it is not the run with
+    SUMO's default jmAdvance (on this grid the two part within 200 s: vehicles that wait
+    at a stop line rather than advance)."""
+    members = {m[0]: "0" for m in citynets.PRIVATE_MEMBERS}
+    in_files = _grid_with_jm(grid, tmp_path, members)
+    default = _fingerprint(grid, 200.0, "0", sumo_simulation)
+    assert _fingerprint(in_files, 200.0, "vtype", sumo_simulation) == default
+    assert _fingerprint(grid, 200.0, "vtype", sumo_simulation) != default

@@ -118,6 +118,7 @@ def _handle(args) -> int:
         right_of_way=args.right_of_way,
         plan_decel=args.plan_decel,
         min_gap=args.min_gap,
+        jm_advance=args.jm_advance,
     )
     req = sumocfg.Request(
         config=args.config,

@@ -321,7 +321,9 @@ def how(p: Plan, model: str) -> str:
         o = p.options
         decel = ", SUMO plans with decel = b (`--plan-decel b`)" if o.plan_decel == "b" else ""
         gap = ", minGap = d0 (`--min-gap d0`)" if o.min_gap == "d0" else ""
-        return f"the plugin ({model}){decel}{gap}"
+        jm = (", jmAdvance = 0 (waits at the stop line for junction foes)"
+              if o.jm_advance == "0" else ", the vTypes' own jmAdvance (`--jm-advance vtype`)")
+        return f"the plugin ({model}){decel}{gap}{jm}"
     attrs = ", ".join(f"{k}={v}" for k, v in sorted(_attrs(p, model).items()))
     return f'SUMO, carFollowModel="{SUMO_CF[model]}"' + (f", {attrs}" if attrs else "")
 

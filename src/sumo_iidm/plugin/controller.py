@@ -122,7 +122,8 @@ class Plugin(StepListener):
     settings: vType or distribution -> {parameter: value}, over the vTypes' own params.
     distributions: vTypeDistribution -> member vTypes; read from the loaded files if None.
     options: how it drives, the keywords of `options.Options` (rubberneck, lookahead,
-        cooperate, right_of_way, plan_decel, min_gap), e.g. `Plugin(api, min_gap="d0")`;
+        cooperate, right_of_way, plan_decel, min_gap, jm_advance), e.g.
+        `Plugin(api, min_gap="d0")`;
         `self.options` holds them.
     """
 

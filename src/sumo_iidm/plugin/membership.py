@@ -44,10 +44,12 @@ class Group:
     """
 
     def __init__(self, assignment: Assignment, decel: float | None = None,
-                 min_gap_fraction: float = MIN_GAP["half"]):  # fmt: skip
+                 min_gap_fraction: float = MIN_GAP["half"], jm_advance: str | None = "0"):  # fmt: skip
         self.assignment = assignment
         self.decel = decel  # SUMO's decel for its vehicles; None: their vType's own
         self.min_gap_fraction = min_gap_fraction  # SUMO's minGap of its vehicles / d0
+        # SUMO's jmAdvance for its vehicles' types; None: their vType's own (JM_ADVANCE)
+        self.jm_advance = jm_advance
         self.module = assignment.module
         self.params = assignment.params
         self.P = P = assignment.P
@@ -74,7 +76,7 @@ class Membership:
 
     choices: vType -> assign.Choice (distributions already expanded); settings: vType ->
     {parameter: value}; `counts` (accounting.Counts) gets the vehicles and vTypes taken;
-    of the plugin's `options` (options.Options) it uses plan_decel and min_gap.
+    of the plugin's `options` (options.Options) it uses plan_decel, min_gap and jm_advance.
     """
 
     def __init__(self, api, seed: int, choices: dict, settings: dict, counts, dt: float,
@@ -112,13 +114,15 @@ class Membership:
                      None)  # fmt: skip
             if g is None:
                 g = len(groups)
-                groups.append(Group(a, a.params.b if self.options.plan_decel == "b" else None,
-                                    MIN_GAP[self.options.min_gap]))  # fmt: skip
+                o = self.options
+                groups.append(Group(a, a.params.b if o.plan_decel == "b" else None,
+                                    MIN_GAP[o.min_gap],
+                                    None if o.jm_advance == "vtype" else o.jm_advance))  # fmt: skip
             share = choice.share if choice is not None else 1.0
             self.counts.per_vtype.setdefault(vtype, 0)
-            self._saved[vtype] = vtype_settings.saved(self.api, vtype)
+            self._saved[vtype] = own = vtype_settings.saved(self.api, vtype)
             self._check_vtype(vtype, a)
-            carried = carry(self.api, self.V, vtype, groups[g]) if share >= 1.0 else -1
+            carried = carry(self.api, self.V, vtype, groups[g], own) if share >= 1.0 else -1
             entry = Entry(g, share, carried)
         self._types[vtype] = entry
         return entry
@@ -156,7 +160,7 @@ class Membership:
         key = np.uint64(rng.vehicle_key(np.uint64(self.seed), rng.id_hash(vid)))
         v0 = vehicle.getSpeed(vid)
         if entry.vtype < 0:  # some of the vType's vehicles stay SUMO's
-            on_vehicle(self.api, vid, group)
+            on_vehicle(self.api, vid, group, self._saved[vtype])
         self.V.add(
             vid, group=entry.group, key=key, vtype=entry.vtype,
             # The initial time gap as the reference engine draws it (engine/fleet.py).

@@ -1,8 +1,9 @@
 """How the plugin drives its vehicles: one record of its options, checked once.
 
 `Plugin(**options)`, `run.run(req, options=...)`, `sumo-iidm sumo` and `compare -c` all pass
-an `Options`; the command-line flags of the two SUMO settings that both commands offer
-(`--plan-decel`, `--min-gap`) are registered here too, so that each has one help text.
+an `Options`; the command-line flags of the SUMO settings that both commands offer
+(`--plan-decel`, `--min-gap`, `--jm-advance`) are registered here too, so that each has one
+help text.
 """
 
 import math
@@ -10,7 +11,7 @@ from dataclasses import dataclass, fields
 
 from ..errors import InputError
 from .constraints import RIGHT_OF_WAY
-from .vtype_settings import MIN_GAP, PLAN_DECEL
+from .vtype_settings import JM_ADVANCE, MIN_GAP, PLAN_DECEL
 
 DEFAULT_LOOKAHEAD = 500.0  # m; see README: beyond it the leader's pull is below 1 % of a_max
 
@@ -24,6 +25,12 @@ MIN_GAP_HELP = (
     "(d0: SUMO then finds the room beyond a junction that a queue standing d0 "
     "apart has; collisions are counted at contact, collision.mingap-factor 0, "
     "unless the config sets the factor)"
+)
+JM_ADVANCE_HELP = (
+    "SUMO's jmAdvance of the controlled vehicles: 0 (the default: one that must let a "
+    "crossing or merging junction foe pass waits at the stop line) or vtype (their vType's "
+    "own; SUMO's default lets them advance to the crossing point behind the foe). A vType "
+    "that sets jmAdvance in its files keeps it"
 )
 
 
@@ -49,6 +56,9 @@ class Options:
     min_gap: SUMO's minGap of the controlled vehicles: "half" (d0 / 2, the default) or "d0"
         (for a simulation that counts collisions at contact, `collision.mingap-factor 0`;
         vtype_settings.MIN_GAP says why).
+    jm_advance: SUMO's jmAdvance of the controlled vehicles' types: "0" (they wait at the
+        stop line for junction foes, the default) or "vtype" (their vType's own;
+        vtype_settings.JM_ADVANCE says why).
     """
 
     rubberneck: tuple = ()
@@ -57,6 +67,7 @@ class Options:
     right_of_way: str = "junctions"
     plan_decel: str = "vtype"
     min_gap: str = "half"
+    jm_advance: str = "0"
 
     def __post_init__(self):
         if not (self.lookahead > 0 and math.isfinite(self.lookahead)):
@@ -66,6 +77,7 @@ class Options:
         check_choice(self.right_of_way, RIGHT_OF_WAY, "right_of_way")
         check_choice(self.plan_decel, PLAN_DECEL, "plan_decel")
         check_choice(self.min_gap, MIN_GAP, "min_gap")
+        check_choice(self.jm_advance, JM_ADVANCE, "jm_advance")
         # a list of zones is as good as a tuple; the record stays hashable and immutable
         object.__setattr__(self, "rubberneck", tuple(self.rubberneck))
         object.__setattr__(self, "lookahead", float(self.lookahead))
@@ -84,16 +96,19 @@ DEFAULTS = Options()
 
 
 def add_sumo_settings(p, compare: bool = False) -> None:
-    """Register --plan-decel and --min-gap on parser `p` (of `sumo`, or of `compare`, where
-    they go with -c)."""
+    """Register --plan-decel, --min-gap and --jm-advance on parser `p` (of `sumo`, or of
+    `compare`, where they go with -c)."""
     ours = "with -c, for the plugin's models" if compare else ""
     p.add_argument("--plan-decel", choices=PLAN_DECEL, default=Options.plan_decel,
                    help=(ours and ours + ": ") + PLAN_DECEL_HELP)  # fmt: skip
     p.add_argument("--min-gap", choices=tuple(MIN_GAP), default=Options.min_gap,
                    help=(ours and ours + " (and with d0 every model's runs count collisions "
                          "at contact): ") + MIN_GAP_HELP)  # fmt: skip
+    p.add_argument("--jm-advance", choices=JM_ADVANCE, default=Options.jm_advance,
+                   help=(ours and ours + ": ") + JM_ADVANCE_HELP)  # fmt: skip
 
 
 def settings_from_args(args) -> "Options":
-    """The Options that --plan-decel and --min-gap name (the others at their defaults)."""
-    return Options(plan_decel=args.plan_decel, min_gap=args.min_gap)
+    """The Options that --plan-decel, --min-gap and --jm-advance name (the others at their
+    defaults)."""
+    return Options(plan_decel=args.plan_decel, min_gap=args.min_gap, jm_advance=args.jm_advance)

@@ -66,6 +66,7 @@ def _run(req, out: Path, gui: bool, opts: Options) -> dict:
         "right_of_way": opts.right_of_way,
         "plan_decel": opts.plan_decel,
         "min_gap": opts.min_gap,
+        "jm_advance": opts.jm_advance,
         "rubberneck": [_zone(z) for z in opts.rubberneck],
         "vtypes": {
             t: {"model": a.model, "share": res.shares[t], "params": vars(a.params)}

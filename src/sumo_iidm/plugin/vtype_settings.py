@@ -38,6 +38,17 @@ MIN_GAP = {"half": 0.5, "d0": 1.0}
 # limitations): which is the default is an open decision.
 PLAN_DECEL = ("vtype", "b")
 
+# How far a controlled vehicle that must let a junction foe pass advances into the junction:
+# "0" gives its type SUMO's jmAdvance = 0 (it waits at the stop line while a crossing or
+# merging foe passes; the default), "vtype" keeps the vType's (SUMO's default lets it advance
+# to the crossing point, following the foe much as it would a leader). With the model's time
+# gaps that advance ran into foes: on a random city the plugin was not written for, seeds
+# 1-3, junction collisions 6.7 a run against 1.0 with jmAdvance = 0, which is SUMO's own
+# IDM's with the same parameters, at the same travel time (README, Known limitations). A
+# vType that sets jmAdvance in its files keeps it.
+JM_ADVANCE = ("0", "vtype")
+JM_ADVANCE_KEY = "junctionModel.jmAdvance"
+
 
 def counts_at_contact(min_gap: str) -> bool:
     """Whether a run whose controlled vehicles have the minGap `min_gap` (MIN_GAP) counts
@@ -73,6 +84,16 @@ def settings(setter, target: str, group) -> None:
         setter.setDecel(target, group.decel)
 
 
+def junction_settings(vt, type_id: str, group, own: str) -> None:
+    """Give the type `type_id` (a wholly controlled vType, or one vehicle's copy) the
+    junction model settings of membership.Group `group` (`jm_advance`), through
+    api.vehicletype `vt`, unless its vType sets them itself (`own`: the vType's jmAdvance
+    as SUMO reports it, "" where unset). Only a type can carry them: libsumo's
+    vehicle.setParameter refuses junctionModel.jmAdvance."""
+    if group.jm_advance is not None and own == "":
+        vt.setParameter(type_id, JM_ADVANCE_KEY, group.jm_advance)
+
+
 class Saved(NamedTuple):
     """A vType's values before the plugin changed them, for `restore`."""
 
@@ -81,12 +102,14 @@ class Saved(NamedTuple):
     accel: float
     decel: float
     action_step_length: float
+    jm_advance: str  # "" where the vType does not set it
 
 
 def saved(api, vtype: str) -> Saved:
     vt = api.vehicletype
     return Saved(vt.getMinGap(vtype), vt.getTau(vtype), vt.getAccel(vtype), vt.getDecel(vtype),
-                 vt.getActionStepLength(vtype))  # fmt: skip
+                 vt.getActionStepLength(vtype),
+                 vt.getParameter(vtype, JM_ADVANCE_KEY))  # fmt: skip
 
 
 def restore(api, vtype: str, values: Saved) -> None:
@@ -97,19 +120,27 @@ def restore(api, vtype: str, values: Saved) -> None:
     vt.setAccel(vtype, values.accel)
     vt.setDecel(vtype, values.decel)
     vt.setActionStepLength(vtype, values.action_step_length, True)
+    if vt.getParameter(vtype, JM_ADVANCE_KEY) != values.jm_advance:
+        # SUMO cannot unset it; 1 does what an unset jmAdvance does (MSLink reads it with
+        # the default 1 and acts only on 0)
+        vt.setParameter(vtype, JM_ADVANCE_KEY, values.jm_advance or "1")
 
 
-def carry(api, V, vtype: str, group) -> int:
-    """Make the settings on a wholly controlled vType; returns its index into V.vtypes."""
+def carry(api, V, vtype: str, group, own: Saved) -> int:
+    """Make the settings on a wholly controlled vType (`own`: its values before them);
+    returns its index into V.vtypes."""
     settings(api.vehicletype, vtype, group)
+    junction_settings(api.vehicletype, vtype, group, own.jm_advance)
     V.vtypes.append(vtype)
     return len(V.vtypes) - 1
 
 
-def on_vehicle(api, vid: str, group) -> None:
-    """Make the settings on one vehicle (its vType is driven for a share only)."""
+def on_vehicle(api, vid: str, group, own: Saved) -> None:
+    """Make the settings on one vehicle (its vType is driven for a share only, `own`: the
+    vType's values): they give it a copy of its vType, which takes the junction settings."""
     with speed_factor_kept(api.vehicle, vid):
         settings(api.vehicle, vid, group)
+    junction_settings(api.vehicletype, api.vehicle.getTypeID(vid), group, own.jm_advance)
 
 
 def headway_safe(api, V, i: int) -> None:
