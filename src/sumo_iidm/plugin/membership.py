@@ -120,9 +120,9 @@ class Membership:
                                     None if o.jm_advance == "vtype" else o.jm_advance))  # fmt: skip
             share = choice.share if choice is not None else 1.0
             self.counts.per_vtype.setdefault(vtype, 0)
-            self._saved[vtype] = own = vtype_settings.saved(self.api, vtype)
+            self._saved[vtype] = vtype_settings.saved(self.api, vtype)
             self._check_vtype(vtype, a)
-            carried = carry(self.api, self.V, vtype, groups[g], own) if share >= 1.0 else -1
+            carried = carry(self.api, self.V, vtype, groups[g]) if share >= 1.0 else -1
             entry = Entry(g, share, carried)
         self._types[vtype] = entry
         return entry
@@ -160,7 +160,7 @@ class Membership:
         key = np.uint64(rng.vehicle_key(np.uint64(self.seed), rng.id_hash(vid)))
         v0 = vehicle.getSpeed(vid)
         if entry.vtype < 0:  # some of the vType's vehicles stay SUMO's
-            on_vehicle(self.api, vid, group, self._saved[vtype])
+            on_vehicle(self.api, vid, group)
         self.V.add(
             vid, group=entry.group, key=key, vtype=entry.vtype,
             # The initial time gap as the reference engine draws it (engine/fleet.py).

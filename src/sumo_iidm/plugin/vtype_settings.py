@@ -84,13 +84,13 @@ def settings(setter, target: str, group) -> None:
         setter.setDecel(target, group.decel)
 
 
-def junction_settings(vt, type_id: str, group, own: str) -> None:
-    """Give the type `type_id` (a wholly controlled vType, or one vehicle's copy) the
-    junction model settings of membership.Group `group` (`jm_advance`), through
-    api.vehicletype `vt`, unless its vType sets them itself (`own`: the vType's jmAdvance
-    as SUMO reports it, "" where unset). Only a type can carry them: libsumo's
-    vehicle.setParameter refuses junctionModel.jmAdvance."""
-    if group.jm_advance is not None and own == "":
+def junction_settings(vt, type_id: str, group) -> None:
+    """Give the type `type_id` (a wholly controlled vType, or one vehicle's copy, which has
+    its vType's values) the junction model settings of membership.Group `group`
+    (`jm_advance`), through api.vehicletype `vt`, unless it sets them itself (SUMO reports
+    an unset jmAdvance as ""). Only a type can carry them: libsumo's vehicle.setParameter
+    refuses junctionModel.jmAdvance."""
+    if group.jm_advance is not None and vt.getParameter(type_id, JM_ADVANCE_KEY) == "":
         vt.setParameter(type_id, JM_ADVANCE_KEY, group.jm_advance)
 
 
@@ -126,21 +126,20 @@ def restore(api, vtype: str, values: Saved) -> None:
         vt.setParameter(vtype, JM_ADVANCE_KEY, values.jm_advance or "1")
 
 
-def carry(api, V, vtype: str, group, own: Saved) -> int:
-    """Make the settings on a wholly controlled vType (`own`: its values before them);
-    returns its index into V.vtypes."""
+def carry(api, V, vtype: str, group) -> int:
+    """Make the settings on a wholly controlled vType; returns its index into V.vtypes."""
     settings(api.vehicletype, vtype, group)
-    junction_settings(api.vehicletype, vtype, group, own.jm_advance)
+    junction_settings(api.vehicletype, vtype, group)
     V.vtypes.append(vtype)
     return len(V.vtypes) - 1
 
 
-def on_vehicle(api, vid: str, group, own: Saved) -> None:
-    """Make the settings on one vehicle (its vType is driven for a share only, `own`: the
-    vType's values): they give it a copy of its vType, which takes the junction settings."""
+def on_vehicle(api, vid: str, group) -> None:
+    """Make the settings on one vehicle (its vType is driven for a share only): they give
+    it a copy of its vType, which takes the junction settings."""
     with speed_factor_kept(api.vehicle, vid):
         settings(api.vehicle, vid, group)
-    junction_settings(api.vehicletype, api.vehicle.getTypeID(vid), group, own.jm_advance)
+    junction_settings(api.vehicletype, api.vehicle.getTypeID(vid), group)
 
 
 def headway_safe(api, V, i: int) -> None:
