@@ -155,7 +155,7 @@ class Ahead:
         best_lanes = veh.getBestLanes(vid)
         route = veh.getRoute(vid)
         st["lane_end_at"][i] = self._lane_end(best_lanes, lane)
-        V.paths[i] = self._lane_path(best_lanes, lane, route, veh.getRouteIndex(vid))
+        V.set_path(i, self._lane_path(best_lanes, lane, route, veh.getRouteIndex(vid)))
         st["stop_at"][i] = self._stop(vid, lane, pos)
         st["tls"][i], st["tls_link"][i], st["tls_at"][i] = -1, -1, math.inf
         if self.has_tls:

@@ -23,8 +23,10 @@ its position in the junction (`entries`: the first internal lane of each link ->
 the link leaves).
 """
 
+import itertools
 from typing import NamedTuple
 
+import numba
 import numpy as np
 
 
@@ -95,6 +97,61 @@ def junction_entries(api) -> dict[str, Entry]:
     return out
 
 
+# first_on_path's verdicts besides a leader's index
+NOTHING, ASK = -1, -2
+
+
+@numba.njit(cache=True, error_model="numpy")
+def first_on_path(fronts, code, lane_code, lo, hi, ends, codes, starts, pos_all, length, rear,
+                  lookahead):  # fmt: skip
+    """For each controlled vehicle of `fronts` (slots; each the front one on its lane): the
+    rearmost vehicle on the first occupied lane of its path within the look-ahead. A path
+    (vehicles.Vehicles.set_path) is the lanes `codes[lo[i]:hi[i]]`, starting at `starts` as
+    positions on the vehicle's lane, read on lane `lane_code[i]` (it is on `code[i]` now),
+    all there is up to `ends[i]`; `rear`: a lane's number -> its rearmost vehicle (an index
+    into the positions `pos_all`, the controlled ones first, with their `length`; -1:
+    none). Returns per vehicle (found, gap): the leader's index and the bumper-to-bumper gap
+    for a controlled leader; for another one the start of its lane (SUMO tells its length);
+    NOTHING within the look-ahead; or ASK, SUMO's getLeader must search (no path, or one
+    read on another lane; the lanes end short of the look-ahead; or lane shapes overlap in
+    a junction: a gap <= 0)."""
+    n = length.shape[0]
+    m = fronts.shape[0]
+    found = np.full(m, NOTHING, dtype=np.int64)
+    gap = np.zeros(m)
+    for k in range(m):
+        i = fronts[k]
+        if lo[i] < 0 or code[i] != lane_code[i]:
+            found[k] = ASK  # just changed lanes: its path is read after this step
+            continue
+        here = pos_all[i]
+        first = -1
+        for q in range(lo[i], hi[i]):
+            if rear[codes[q]] >= 0:
+                first = q
+                break
+        if first < 0:
+            # starts ascend: the last one within the look-ahead means so is the lanes' end
+            if (hi[i] == lo[i] or starts[hi[i] - 1] - here <= lookahead) and (
+                ends[i] - here < lookahead
+            ):
+                found[k] = ASK
+            continue
+        start = starts[first]
+        if start - here > lookahead:
+            continue
+        j = rear[codes[first]]
+        if j >= n:
+            found[k], gap[k] = j, start
+            continue
+        g = start + pos_all[j] - length[j] - here
+        if g <= 0.0:
+            found[k] = ASK
+        elif g <= lookahead:
+            found[k], gap[k] = j, g
+    return found, gap
+
+
 class Sensor:
     """Reads the controlled vehicles each step (see the module docstring). It keeps one
     number per lane it has seen, so that vehicles can be sorted by (lane, position)."""
@@ -105,12 +162,24 @@ class Sensor:
         self.lane_lists = lane_lists
         self.entries: dict[str, Entry] = entries or {}
         self._code: dict[str, int] = {"": -1}
+        # by lane number: the lane its junction is entered from (-1: none), and its length
+        self._entry_code = np.full(64, -1, dtype=np.int64)
+        self._entry_length = np.zeros(64)
 
     def code(self, lane: str) -> int:
         """The lane's number (a new one for a lane not seen before)."""
         c = self._code.get(lane)
-        if c is None:
-            c = self._code[lane] = len(self._code)
+        return self._new_code(lane) if c is None else c
+
+    def _new_code(self, lane: str) -> int:
+        c = self._code[lane] = len(self._code)
+        if c == self._entry_code.shape[0]:
+            self._entry_code = np.concatenate((self._entry_code, np.full(c, -1)))
+            self._entry_length = np.concatenate((self._entry_length, np.zeros(c)))
+        entry = self.entries.get(lane)
+        if entry is not None:  # a junction's first internal lane: where it is entered from
+            self._entry_code[c] = self.code(entry.lane)
+            self._entry_length[c] = entry.length
         return c
 
     def _codes(self, lanes) -> np.ndarray:
@@ -118,9 +187,7 @@ class Sensor:
         out = np.empty(len(lanes), dtype=np.int64)
         for k, lane in enumerate(lanes):
             c = code.get(lane)
-            if c is None:
-                c = code[lane] = len(code)
-            out[k] = c
+            out[k] = self._new_code(lane) if c is None else c
         return out
 
     def read(self, V, recheck: bool = True, on_moved=None) -> Readings:
@@ -142,7 +209,7 @@ class Sensor:
         pos = np.fromiter(map(lane_pos, ids), dtype=np.float64, count=n)
         before = V.lanes
         moved = ([] if lanes == before else
-                 [i for i, (now, was) in enumerate(zip(lanes, before, strict=True)) if now != was])  # fmt: skip
+                 list(itertools.compress(range(n), map(str.__ne__, lanes, before))))  # fmt: skip
         # The allowed speed changes with the lane; a limit or speed factor set through
         # TraCI is seen at the next check (`recheck`, once a second, as the limits ahead).
         allowed, get_allowed = V["allowed"], fn["allowed"]
@@ -166,21 +233,17 @@ class Sensor:
         for i in moved:
             code[i] = self.code(lanes[i])
         everyone = ids
-        lanes_all = lanes
         pos_all = pos
         on_road = fn["all"]()
         if len(on_road) > n:  # others on the road
-            slot = V.slot
-            others = [x for x in on_road if x not in slot]
+            others = list(itertools.filterfalse(V.slot.__contains__, on_road))
             everyone = ids + others
-            lanes_all = lanes + list(map(lane_of, others))
             pos_all = np.concatenate((pos, np.fromiter(map(lane_pos, others), np.float64,
                                                        len(others))))  # fmt: skip
-            code = np.concatenate((code, self._codes(lanes_all[n:])))
+            code = np.concatenate((code, self._codes(list(map(lane_of, others)))))
         length = V["length"]
         if self.entries:
-            everyone, pos_all, code = self._rears(everyone, lanes_all, pos_all, code, length,
-                                                  n)  # fmt: skip
+            everyone, pos_all, code = self._rears(everyone, pos_all, code, length, n)
         order = np.lexsort((pos_all, code))
         c = code[order]
         same = c[1:] == c[:-1]
@@ -190,37 +253,36 @@ class Sensor:
         fol, lead = order[k], order[k + 1]
         d[fol] = self._backs(lead, pos_all, length, everyone, n) - pos[fol]
         dv[fol] = self._speeds(lead, v, everyone, n) - v[fol]
-        leaders[fol] = np.array(everyone, dtype=object)[lead]
+        names = np.array(everyone, dtype=object)
+        leaders[fol] = names[lead]
         # The front vehicle of each lane looks along its path, at each lane's rearmost one.
         last = np.ones(c.shape[0], dtype=bool)
         last[:-1] = ~same
         first = np.ones(c.shape[0], dtype=bool)
         first[1:] = ~same
-        rearmost = dict(zip(c[first].tolist(), order[first].tolist(), strict=True))
+        first &= on_lane
+        rearmost = np.full(len(self._code), -1, dtype=np.int64)  # lane number -> its rearmost
+        rearmost[c[first]] = order[first]
         fronts = order[last & on_lane]
-        ask = self._walk(fronts[fronts < n].tolist(), V.paths, V.lanes, lanes, pos_all,
-                         length, v, everyone, rearmost, n, leaders, d, dv)  # fmt: skip
+        ask = self._walk(fronts[fronts < n], V, code, pos_all, v, names, rearmost, leaders,
+                         d, dv)  # fmt: skip
         self._ask(ask, V, lanes, v, leaders, d, dv)
         return r
 
-    def _rears(self, everyone, lanes_all, pos_all, code, length, n):
+    def _rears(self, everyone, pos_all, code, length, n):
         """Add the vehicles whose rear is still on the lane before the junction they entered
         to that lane, at their position past its end (as others: index >= n)."""
-        entries, get_length = self.entries, self.fn["length"]
-        extra, extra_pos, extra_code = [], [], []
-        for j in np.flatnonzero(pos_all < MAX_LENGTH).tolist():
-            entry = entries.get(lanes_all[j])
-            if entry is None:
-                continue
-            vid = everyone[j]
-            if pos_all[j] - (length[j] if j < n else get_length(vid)) < 0.0:
-                extra.append(vid)
-                extra_pos.append(entry.length + pos_all[j])
-                extra_code.append(self.code(entry.lane))
-        if not extra:
+        j = np.flatnonzero((pos_all < MAX_LENGTH) & (code >= 0))
+        j = j[self._entry_code[code[j]] >= 0]  # on a junction's first internal lane
+        if not j.size:
             return everyone, pos_all, code
-        return (everyone + extra, np.concatenate((pos_all, extra_pos)),
-                np.concatenate((code, np.array(extra_code, dtype=np.int64))))
+        j = j[self._backs(j, pos_all, length, everyone, n) < 0.0]
+        if not j.size:
+            return everyone, pos_all, code
+        lanes = code[j]
+        return (everyone + [everyone[x] for x in j.tolist()],
+                np.concatenate((pos_all, self._entry_length[lanes] + pos_all[j])),
+                np.concatenate((code, self._entry_code[lanes])))  # fmt: skip
 
     def _backs(self, j: np.ndarray, pos_all, length, everyone, n) -> np.ndarray:
         """Back positions of vehicles j (controlled: their lengths; others: SUMO's)."""
@@ -241,45 +303,28 @@ class Sensor:
             out[k] = get_speed(everyone[j[k]])
         return out
 
-    def _walk(self, fronts, paths, path_lanes, lanes, pos_all, length, v, everyone, rearmost,
-              n, leaders, d, dv) -> list:  # fmt: skip
-        """The leaders of the lane-front vehicles `fronts`: the rearmost vehicle on the first
-        occupied lane of each one's path within the look-ahead. Returns those SUMO's
-        getLeader must find: no path, or a path that ends short of the look-ahead, or a
-        gap across overlapping lane shapes."""
-        lookahead = self.lookahead
+    def _walk(self, fronts, V, code, pos_all, v, names, rearmost, leaders, d, dv) -> list:
+        """The leaders of the controlled lane fronts `fronts` (slots, on lanes numbered
+        `code` now), by `first_on_path` (`rearmost`: each lane's number -> its rearmost
+        vehicle, an index into `names`, the controlled ones first; -1: none). Returns those
+        SUMO's getLeader must find."""
+        n = len(V)
+        found, gap = first_on_path(
+            fronts, code, V["lane_code"], V["path_lo"], V["path_hi"], V["path_end"],
+            V.path_codes, V.path_starts, pos_all, V["length"], rearmost, self.lookahead)  # fmt: skip
+        ask = fronts[found == ASK].tolist()
+        mine = (found >= 0) & (found < n)
+        i, j = fronts[mine], found[mine]
+        leaders[i], d[i], dv[i] = names[j], gap[mine], v[j] - v[i]
+        # another leader: SUMO's length and speed; `gap` holds the start of its lane
         get_length, get_speed = self.fn["length"], self.fn["speed"]
-        pos_l = pos_all.tolist()
-        length_l = length[:n].tolist()
-        v_l = v.tolist()
-        ask = []
-        for i in fronts:
-            path = paths[i]
-            if path is None or lanes[i] != path_lanes[i]:
-                ask.append(i)  # just changed lanes: its path is read after this step
-                continue
-            here = pos_l[i]
-            # The first occupied lane of the path (starts ascend: if it lies beyond the
-            # look-ahead, so does every later one).
-            ln = next(filter(rearmost.__contains__, path.codes), None)
-            if ln is None:
-                starts = path.starts
-                if (not starts or starts[-1] - here <= lookahead) and path.end - here < lookahead:
-                    ask.append(i)  # the list ends short of the look-ahead: SUMO searches on
-                continue
-            start = path.starts[path.codes.index(ln)]
-            if start - here > lookahead:
-                continue  # nothing within the look-ahead
-            j = rearmost[ln]
-            lid = everyone[j]
-            mine = j < n
-            gap = start + pos_l[j] - (length_l[j] if mine else get_length(lid)) - here
-            if gap <= 0.0:
-                ask.append(i)  # overlapping lane shapes in a junction: SUMO measures
-            elif gap <= lookahead:
-                leaders[i] = lid
-                d[i] = gap
-                dv[i] = (v_l[j] if mine else get_speed(lid)) - v_l[i]
+        for k in np.flatnonzero(found >= n).tolist():
+            i, j = int(fronts[k]), int(found[k])
+            g = float(gap[k]) + float(pos_all[j]) - get_length(names[j]) - float(pos_all[i])
+            if g <= 0.0:
+                ask.append(i)
+            elif g <= self.lookahead:
+                leaders[i], d[i], dv[i] = names[j], g, get_speed(names[j]) - v[i]
         return ask
 
     def _ask(self, ask, V, lanes, v, leaders, d, dv) -> None:
@@ -311,13 +356,13 @@ class Sensor:
         """Whether internal lane `internal` is off the way of the vehicle in slot i: neither
         on its path nor its route ahead, nor the first lane of a link from a lane that is
         (a vehicle there may have its rear on the lane before). Unknown ways are on."""
-        path, watched = V.paths[i], V.watched[i]
+        path, watched = V.path_codes_of(i), V.watched[i]
         if path is None or not watched:
             return False
 
         def on_way(lane: str) -> bool:
             code = self._code.get(lane)
-            return lane in watched or (code is not None and code in path.codes)
+            return lane in watched or (code is not None and bool((path == code).any()))
 
         if on_way(internal):
             return False

@@ -38,6 +38,12 @@ FIELDS = {
     "conflict_at": (np.float64, np.inf),  # the stop line of the next link with foes
     "in_conflict": (np.bool_, False),  # on a junction's internal lane that has foes
     "lane_code": (np.int64, -1),  # the lane's number (sense.Sensor.code), read with it
+    # the lanes a leader search from that lane passes (ahead.Path), read with it, as the
+    # entries [path_lo, path_hi) of Vehicles.path_codes and path_starts; -1: unknown (SUMO's
+    # getLeader searches); path_end as ahead.Path.end
+    "path_lo": (np.int64, -1),
+    "path_hi": (np.int64, -1),
+    "path_end": (np.float64, np.inf),
     "limit_at": (np.float64, np.inf),  # start of the next lane with a lower speed limit
     "limit_lane": (np.int64, -1),  # that lane, as Ahead numbers its limit lanes
     "limit_brake": (np.bool_, False),  # braking for it (constraints.limits_ahead)
@@ -52,15 +58,14 @@ FIELDS = {
 }
 
 
+PATH_STORE = 4096  # entries the path store starts with
+
 # Per-vehicle Python objects, one list each (name -> value a new vehicle gets). They are
 # refreshed with the vehicle's lane, so a vehicle that comes back (after a stop) reads them
 # again.
 LISTS = {
     "lanes": "",  # the lane at the last refresh ("": none yet, read what lies ahead)
     "leaders": "",  # the leader read last step ("": none)
-    # the lanes a leader search from the lane passes (ahead.Path), for the front vehicle of
-    # a lane; None: unknown (SUMO's getLeader)
-    "paths": None,
     "watched": None,  # the lanes its route ahead was read with (ahead.py)
     "routes": "",  # ... and the id of that route
 }
@@ -77,6 +82,12 @@ class Vehicles:
         self.vtypes: list[str] = []  # vType ids, indexed by the `vtype` field
         for name in LISTS:
             setattr(self, name, [])
+        # Every vehicle's path, end to end (`set_path`), so that the sensor searches the
+        # paths of all lane fronts in one compiled call (sense.first_on_path). A new path is
+        # appended; the store is compacted to the current fleet's when it is full.
+        self.path_codes = np.empty(PATH_STORE, dtype=np.int64)
+        self.path_starts = np.empty(PATH_STORE)
+        self._path_top = 0
         self.state = {
             name: np.full(capacity, default, dtype=dtype)
             for name, (dtype, default) in FIELDS.items()
@@ -108,11 +119,51 @@ class Vehicles:
             arr[n] = values.pop(name, FIELDS[name][1])
         if values:
             raise KeyError(f"unknown vehicle fields: {', '.join(values)}")
+        # A path is read with the lane, as the LISTS are (a parked row's may be compacted away)
+        self.state["path_lo"][n] = self.state["path_hi"][n] = -1
         self.ids.append(vid)
         for name, default in LISTS.items():
             getattr(self, name).append(default)
         self.slot[vid] = n
         return n
+
+    def set_path(self, i: int, path) -> None:
+        """Store the path (ahead.Path, or None: unknown) of the vehicle in slot i."""
+        lo, hi = self["path_lo"], self["path_hi"]
+        if path is None:
+            lo[i] = hi[i] = -1
+            return
+        k = len(path.codes)
+        if self._path_top + k > self.path_codes.shape[0]:
+            lo[i] = hi[i] = -1
+            self._compact_paths(k)
+        top = self._path_top
+        self.path_codes[top : top + k] = path.codes
+        self.path_starts[top : top + k] = path.starts
+        lo[i], hi[i] = top, top + k
+        self["path_end"][i] = path.end
+        self._path_top = top + k
+
+    def path_codes_of(self, i: int):
+        """The lane numbers of slot i's path (None: unknown)."""
+        lo, hi = self["path_lo"][i], self["path_hi"][i]
+        return None if lo < 0 else self.path_codes[lo:hi]
+
+    def _compact_paths(self, more: int) -> None:
+        """Keep only the current fleet's paths, with room for twice them and `more`."""
+        lo, hi = self["path_lo"], self["path_hi"]
+        live = np.flatnonzero(lo >= 0)
+        size = int((hi[live] - lo[live]).sum())
+        codes = np.empty(max(PATH_STORE, 2 * (size + more)), dtype=np.int64)
+        starts = np.empty(codes.shape[0])
+        top = 0
+        for i in live.tolist():
+            k = hi[i] - lo[i]
+            codes[top : top + k] = self.path_codes[lo[i] : hi[i]]
+            starts[top : top + k] = self.path_starts[lo[i] : hi[i]]
+            lo[i], hi[i] = top, top + k
+            top += k
+        self.path_codes, self.path_starts, self._path_top = codes, starts, top
 
     def row(self, vid: str) -> dict:
         """Every field of one vehicle (to park it while SUMO drives it, then `add(**row)`)."""
