@@ -21,11 +21,13 @@ or by a variable speed sign, or a new route, takes effect at once or within 1 s
 A stop added through TraCI to the lane a vehicle is on is seen on its next lane change.
 """
 
+import itertools
 import math
 from typing import NamedTuple
 
 import numpy as np
 
+from .sense import api_functions
 from .vehicles import Vehicles
 
 # Link states (SUMO's LinkState letters) that a vehicle may meet as a stop: red and
@@ -67,6 +69,7 @@ class Ahead:
 
     def __init__(self, api, horizon: float, code):
         self.api = api
+        self._fn = api_functions(api)
         self.code = code  # lane id -> the sensor's lane number (sense.Sensor.code)
         self.horizon = float(horizon)  # m: nothing farther than this ahead is looked for
         self.has_tls = api.trafficlight.getIDCount() > 0
@@ -200,21 +203,22 @@ class Ahead:
         names a changed route anew). Returns the slots of the vehicles for which either has
         changed, to be read again (`refresh`). The controller calls this once a second: such
         a change takes effect within 1 s."""
-        lanes = {ln for w in V.watched if w for ln in w}
-        get = self.api.lane.getMaxSpeed
+        lanes = list(set(itertools.chain.from_iterable(filter(None, V.watched))))
+        now = list(map(self._fn["max_speed"], lanes))
+        cached = list(map(self._speed.get, lanes))
         changed = set()
-        for ln in lanes:
-            now = get(ln)
-            if now != self._speed.get(ln):
-                self._speed[ln] = now
-                changed.add(ln)
-                k = self._lane_index.get(ln)
-                if k is not None:
-                    self._lane_speed[k] = now
-        route_of = self.api.vehicle.getRouteID
-        stale = [i for i, (vid, w, route) in enumerate(zip(V.ids, V.watched, V.routes,
-                                                            strict=True))
-                 if w and (not changed.isdisjoint(w) or route_of(vid) != route)]  # fmt: skip
+        if now != cached:
+            for ln, limit, was in zip(lanes, now, cached, strict=True):
+                if limit != was:
+                    self._speed[ln] = limit
+                    changed.add(ln)
+                    k = self._lane_index.get(ln)
+                    if k is not None:
+                        self._lane_speed[k] = limit
+        routes = list(map(self._fn["route_id"], V.ids))
+        stale = [i for i, (w, route, was) in enumerate(zip(V.watched, routes, V.routes,
+                                                           strict=True))
+                 if w and (route != was or not changed.isdisjoint(w))]  # fmt: skip
         return stale
 
     def _route_ahead(self, vid: str, route, lane: str):

@@ -58,6 +58,8 @@ def api_functions(api) -> dict:
             "on_lane": raw.lane_getLastStepVehicleIDs,
             "all": raw.vehicle_getIDList,
             "set_speed": raw.vehicle_setSpeed,
+            "route_id": raw.vehicle_getRouteID,
+            "max_speed": raw.lane_getMaxSpeed,
         }
     v = api.vehicle
     return {
@@ -70,6 +72,8 @@ def api_functions(api) -> dict:
         "on_lane": api.lane.getLastStepVehicleIDs,
         "all": v.getIDList,
         "set_speed": v.setSpeed,
+        "route_id": v.getRouteID,
+        "max_speed": api.lane.getMaxSpeed,
     }
 
 
