@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from sumo_iidm.plugin import ahead as ahead_module
+from sumo_iidm.plugin.constraints import _limits_ahead
 from sumo_iidm.plugin.vehicles import Vehicles
 from sumo_iidm.sumo.nets import netconvert_binary
 
@@ -214,22 +215,19 @@ def test_above_the_limit_a_free_vehicle_brakes_at_b_and_a_close_leader_still_bra
 
 
 def test_each_vehicle_reads_the_state_of_its_own_light_and_link():
-    """Two lights of different state lengths, read once each into one table: a vehicle gets
-    its own link's letter (r red, y yellow, G go), a link beyond its light's state (possible
-    after a programme change) and a vehicle not near its light or without one get GO."""
+    """Two lights of different state lengths, each read once a step: a vehicle gets its own
+    link's letter (r red, y yellow, G go), a link beyond its light's state (possible after a
+    programme change) and a vehicle not near its light or without one get GO. The states
+    are kept between steps as codes: a state that changes, or grows by links, is read anew."""
     read = []
+    states = {"A": "rGy", "B": "GGGGGr"}
 
-    class Lights:
-        @staticmethod
-        def getRedYellowGreenState(tls):
-            read.append(tls)
-            return {"A": "rGy", "B": "GGGGGr"}[tls]
+    def get_state(tls):
+        read.append(tls)
+        return states[tls]
 
-    class Api:
-        trafficlight = Lights
-
-    ahead = ahead_module.Ahead.__new__(ahead_module.Ahead)
-    ahead.api, ahead.lights = Api, ["A", "B"]
+    lights = ahead_module.Lights(get_state)
+    assert [lights.index("A"), lights.index("B"), lights.index("A")] == [0, 1, 0]
     V = Vehicles()
     cases = [  # (light, link, near) -> code
         ((0, 0, True), ahead_module.RED_CODE),
@@ -241,10 +239,44 @@ def test_each_vehicle_reads_the_state_of_its_own_light_and_link():
         ((1, 5, False), ahead_module.GO_CODE),
         ((-1, -1, True), ahead_module.GO_CODE),
         ((0, 0, True), ahead_module.RED_CODE),
+        ((1, 40, True), ahead_module.GO_CODE),  # beyond every state read
     ]
     for k, ((tls, link, _near), _code) in enumerate(cases):
         V.add(f"v{k}", tls=tls, tls_link=link)
     near = np.array([near for (_t, _l, near), _c in cases])
-    codes = ahead.light_codes(V, near)
-    assert codes.tolist() == [code for _case, code in cases]
+    assert lights.codes(V, near).tolist() == [code for _case, code in cases]
     assert sorted(read) == ["A", "B"]  # each light once
+    R, Y, G = ahead_module.RED_CODE, ahead_module.YELLOW_CODE, ahead_module.GO_CODE
+    states["A"] = "GGGGr"  # A's programme changes: more links, its link 4 red now
+    states["B"] = "yGGGGG"
+    assert lights.codes(V, near).tolist() == [G, G, G, R, G, Y, G, G, G, G]
+    states["B"] = "G" * 40 + "y"  # B grows past every state so far: its link 40 yellow
+    assert lights.codes(V, near).tolist() == [G, G, G, R, G, G, G, G, G, Y]
+    assert len(read) == 6
+
+
+def test_braking_for_a_limit_ahead_starts_once_the_next_step_would_need_b_and_goes_on():
+    """Three vehicles at 20 m/s before a 10 m/s limit (b = 1.5 m/s^2): one far enough that
+    the next step still needs less than b (no braking), one as far that began to brake a
+    step before (goes on braking at (v^2 - v_L^2) / (2 s)), one close enough that the next
+    step would need b (starts). One beyond its stopping distance at b is not looked at."""
+    dt, b, v0, v_lim = 0.1, 1.5, 20.0, 10.0
+    dv2 = v0 * v0 - v_lim * v_lim
+    s_start = dv2 / (2.0 * b) + v0 * dt  # from here on, the next step needs b or more
+    s = np.array([s_start + 0.5, s_start + 0.5, s_start - 0.5, 2.0 * s_start])
+    n = s.size
+    v = np.full(n, v0)
+    a, v_next = np.zeros(n), np.full(n, v0)
+    braking = np.array([False, True, False, True])
+    used, near = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+    _limits_ahead(v, s, np.full(n, b), np.full(n, 4.5), np.zeros(n, dtype=np.int64),
+                  np.array([v_lim]), np.ones(n), np.full(n, 50.0), dt, braking, a, v_next,
+                  used, near)  # fmt: skip
+    assert braking.tolist() == [False, True, True, False]
+    assert used.tolist() == [False, True, True, False]
+    for i in (1, 2):
+        assert a[i] == pytest.approx(-dv2 / (2.0 * s[i]), rel=1e-12)
+        assert v_next[i] == pytest.approx(v0 - dv2 / (2.0 * s[i]) * dt, rel=1e-12)
+    assert a[0] == 0.0 and v_next[0] == v0 and a[3] == 0.0
+    # within the vType's braking distance (decel 4.5 m/s^2) SUMO's own braking could bind
+    assert near.tolist() == [dv2 >= 2.0 * 4.5 * (x - 2.0 * v0 * dt) for x in s[:3]] + [False]

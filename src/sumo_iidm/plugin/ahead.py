@@ -43,6 +43,59 @@ for _c in YELLOW:
     _CODE[ord(_c)] = YELLOW_CODE
 
 
+class Lights:
+    """The traffic lights the controlled vehicles meet, each with an index (the `tls` field),
+    and the codes of its link states as last read (GO_CODE past its links). `get_state`:
+    trafficlight.getRedYellowGreenState."""
+
+    def __init__(self, get_state):
+        self.get_state = get_state
+        self.ids: list[str] = []  # index -> id
+        self._index: dict[str, int] = {}
+        self._state: list[str] = []  # index -> its state as last read
+        self._table = np.zeros((16, 16), dtype=np.int8)  # index -> that state's codes by link
+
+    def index(self, tls: str) -> int:
+        k = self._index.get(tls)
+        if k is None:
+            k = self._index[tls] = len(self.ids)
+            self.ids.append(tls)
+            self._state.append("")
+            if k == self._table.shape[0]:
+                self._table = np.concatenate((self._table, np.zeros_like(self._table)))
+        return k
+
+    def codes(self, V: Vehicles, near: np.ndarray) -> np.ndarray:
+        """GO_CODE, YELLOW_CODE or RED_CODE per vehicle for its next light (GO_CODE without
+        one), reading the state of each light that a vehicle in `near` refers to, once."""
+        out = np.zeros(len(V), dtype=np.int8)
+        tls = V["tls"]
+        idx = np.flatnonzero(near & (tls >= 0))
+        if not idx.size:
+            return out
+        k_of = tls[idx]
+        for k in set(k_of.tolist()):
+            state = self.get_state(self.ids[k])
+            if state != self._state[k]:  # rows are rewritten only where a state changed
+                self._state[k] = state
+                self._fit(len(state))
+                self._table[k] = GO_CODE  # a link beyond its light's state: no light
+                self._table[k, : len(state)] = _CODE[np.frombuffer(state.encode("ascii"),
+                                                                   np.uint8)]  # fmt: skip
+        links = V["tls_link"][idx]
+        valid = links < self._table.shape[1]
+        out[idx[valid]] = self._table[k_of[valid], links[valid]]
+        return out
+
+    def _fit(self, links: int) -> None:
+        """Room for a state of `links` links (a programme may have more than the last)."""
+        rows, width = self._table.shape
+        if links > width:
+            wider = np.full((rows, links), GO_CODE, dtype=np.int8)
+            wider[:, :width] = self._table
+            self._table = wider
+
+
 class Passage(NamedTuple):
     """How a route passes from one edge to the next through their junction."""
 
@@ -73,8 +126,7 @@ class Ahead:
         self.code = code  # lane id -> the sensor's lane number (sense.Sensor.code)
         self.horizon = float(horizon)  # m: nothing farther than this ahead is looked for
         self.has_tls = api.trafficlight.getIDCount() > 0
-        self.lights: list[str] = []  # tls index -> id
-        self._light_index: dict[str, int] = {}
+        self.lights = Lights(self._fn["light_state"])
         self._lane_index: dict[str, int] = {}  # a limit lane's id -> its limit_lane index
         self._lane_speed = np.empty(64)  # limit_lane index -> its limit, as in _speed
         self._length: dict[str, float] = {}
@@ -131,13 +183,6 @@ class Ahead:
         nothing (the ring's and the road's junctions, a motorway's lane continuations)."""
         return state != MAJOR or (bool(via) and self.has_foes(via))
 
-    def _light(self, tls: str) -> int:
-        k = self._light_index.get(tls)
-        if k is None:
-            k = self._light_index[tls] = len(self.lights)
-            self.lights.append(tls)
-        return k
-
     def _lane(self, lane: str) -> int:
         k = self._lane_index.get(lane)
         if k is None:
@@ -164,7 +209,7 @@ class Ahead:
         if self.has_tls:
             for tls_id, link, dist, _state in veh.getNextTLS(vid):
                 if dist <= self.horizon:
-                    st["tls"][i], st["tls_link"][i] = self._light(tls_id), link
+                    st["tls"][i], st["tls_link"][i] = self.lights.index(tls_id), link
                     st["tls_at"][i] = pos + dist
                 break
         st["in_conflict"][i] = lane.startswith(":") and self.has_foes(lane)
@@ -360,34 +405,7 @@ class Ahead:
 
     # ---- every step, for all controlled vehicles at once ---------------------------------------
 
-    def light_codes(self, V: Vehicles, near: np.ndarray) -> np.ndarray:
-        """GO_CODE, YELLOW_CODE or RED_CODE per vehicle for its next light (GO_CODE without
-        one), reading the state of each light that a vehicle in `near` refers to, once."""
-        out = np.zeros(len(V), dtype=np.int8)
-        tls = V["tls"]
-        idx = np.flatnonzero(near & (tls >= 0))
-        if not idx.size:
-            return out
-        get_state, lights = self.api.trafficlight.getRedYellowGreenState, self.lights
-        k_of = tls[idx]
-        read = sorted(set(k_of.tolist()))  # (np.unique costs several times as much here)
-        which = np.searchsorted(np.array(read), k_of)
-        states = [get_state(lights[k]) for k in read]
-        # One row of link states per light read, padded with "G" (GO_CODE) to the longest.
-        width = max(map(len, states))
-        chars = "".join(state.ljust(width, "G") for state in states).encode("ascii")
-        table = _CODE[np.frombuffer(chars, np.uint8)].reshape(len(states), width)
-        links = V["tls_link"][idx]
-        valid = links < width  # a link beyond its light's state: no light
-        out[idx[valid]] = table[which[valid], links[valid]]
-        return out
-
-    def lane_limits(self, V: Vehicles, near: np.ndarray) -> np.ndarray:
-        """The max speed of each vehicle's limit lane (inf where none or not near), as the
-        last refresh or check read it (a change through TraCI is seen within 1 s)."""
-        out = np.full(len(V), np.inf)
-        lanes = V["limit_lane"]
-        use = near & (lanes >= 0)
-        if use.any():
-            out[use] = self._lane_speed[lanes[use]]
-        return out
+    def lane_limits(self) -> np.ndarray:
+        """Each limit lane's max speed (by the `limit_lane` field), as the last refresh or
+        check read it (a change through TraCI is seen within 1 s)."""
+        return self._lane_speed

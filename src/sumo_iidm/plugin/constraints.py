@@ -11,6 +11,7 @@
 `V` is the plugin's `Vehicles`, `r` the step's `sense.Readings`, `ahead` its `Ahead`.
 """
 
+import numba
 import numpy as np
 
 from .ahead import RED_CODE, YELLOW_CODE
@@ -37,7 +38,7 @@ def obstacles(V, ahead, r, lookahead: float):
     # A light's state is read where the vehicle could need to stop for it: within twice its
     # stopping distance at the model's b, plus 2 s and 20 m.
     near = dist <= np.minimum(v * v / V["b"] + 2.0 * v + 20.0, lookahead)
-    code = ahead.light_codes(V, near)
+    code = ahead.lights.codes(V, near)
     # Yellow can stop a vehicle that can brake to the line with its decel, red one that can
     # with its emergencyDecel.
     vv = 0.5 * v * v
@@ -94,34 +95,46 @@ def limits_ahead(V, ahead, r, a, v_next, dt: float):
     and `v_next`: the constant deceleration that reaches the limit v_L at its start, s
     ahead, is (v^2 - v_L^2) / (2 s); a vehicle begins to brake at it in the step after which
     it would exceed b, so that it never does, and goes on until it has reached v_L. Returns
-    (braked, within the vType's braking distance)."""
-    v = r.v
-    s = V["limit_at"] - r.pos
-    b = V["b"]
-    braking = V["limit_brake"]
-    n = v.shape[0]
-    # Farther than the stopping distance at b, no limit asks for braking at b yet.
-    reach = np.isfinite(s) & (s > 0.0) & (s <= v * v / (2.0 * b) + 2.0 * v * dt)
-    if not reach.any():
-        braking[:] = False
-        return np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
-    lane_max = ahead.lane_limits(V, reach)
-    v_lim = np.minimum(lane_max * V["speed_factor"], V["v_cap"])
-    over = reach & (v > v_lim)
-    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
-        dv2 = np.where(over, v * v - v_lim * v_lim, 0.0)
-        need = np.where(over, dv2 / (2.0 * s), 0.0)
+    (braked, within the vType's braking distance). The limit is its lane's as the last
+    refresh or check read it (`ahead.lane_limits`)."""
+    n = r.v.shape[0]
+    used, near = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+    _limits_ahead(r.v, V["limit_at"] - r.pos, V["b"], V["decel"], V["limit_lane"],
+                  ahead.lane_limits(), V["speed_factor"], V["v_cap"], dt, V["limit_brake"],
+                  a, v_next, used, near)  # fmt: skip
+    return used, near
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _limits_ahead(v, s, b, decel, lane, lane_max, speed_factor, v_cap, dt, braking, a, v_next,
+                  used, near):  # fmt: skip
+    """limits_ahead for each vehicle: at speed v, s before the start of its limit lane
+    (`lane`, whose limit is `lane_max[lane]`; -1: none), braking for it since an earlier step
+    (`braking`, in place)."""
+    for i in range(v.shape[0]):
+        vi, si = v[i], s[i]
+        # Farther than the stopping distance at b, no limit asks for braking at b yet.
+        if not (np.isfinite(si) and si > 0.0 and si <= vi * vi / (2.0 * b[i]) + 2.0 * vi * dt):
+            braking[i] = False
+            continue
+        limit = lane_max[lane[i]] if lane[i] >= 0 else np.inf
+        v_lim = min(limit * speed_factor[i], v_cap[i])
+        if not vi > v_lim:
+            braking[i] = False
+            continue
+        dv2 = vi * vi - v_lim * v_lim
+        need = dv2 / (2.0 * si)
         # (past the limit's start within the step: braking now, whatever it takes)
-        need_next = np.where(over & (s > v * dt), dv2 / (2.0 * (s - v * dt)), np.inf)
-    start = over & ((need_next >= b) | braking)
-    v_b = np.maximum(v - need * dt, np.minimum(v_lim, v))
-    use = start & (v_b < v_next)
-    v_next[use] = v_b[use]
-    a[use] = (v_b[use] - v[use]) / dt
-    braking[:] = start
-    # Where SUMO's own braking for the limit (at the vType's decel) could bind.
-    near = over & (dv2 >= 2.0 * V["decel"] * (s - 2.0 * v * dt))
-    return use, near
+        need_next = dv2 / (2.0 * (si - vi * dt)) if si > vi * dt else np.inf
+        braking[i] = need_next >= b[i] or braking[i]
+        if braking[i]:
+            v_b = max(vi - need * dt, min(v_lim, vi))
+            if v_b < v_next[i]:
+                v_next[i] = v_b
+                a[i] = (v_b - vi) / dt
+                used[i] = True
+        # Where SUMO's own braking for the limit (at the vType's decel) could bind.
+        near[i] = dv2 >= 2.0 * decel[i] * (si - 2.0 * vi * dt)
 
 
 def above_limit(V, v, d, dv, v_max, a, v_next, accelerations, dt: float) -> np.ndarray:

@@ -60,6 +60,7 @@ def api_functions(api) -> dict:
             "set_speed": raw.vehicle_setSpeed,
             "route_id": raw.vehicle_getRouteID,
             "max_speed": raw.lane_getMaxSpeed,
+            "light_state": raw.trafficlight_getRedYellowGreenState,
         }
     v = api.vehicle
     return {
@@ -74,6 +75,7 @@ def api_functions(api) -> dict:
         "set_speed": v.setSpeed,
         "route_id": v.getRouteID,
         "max_speed": api.lane.getMaxSpeed,
+        "light_state": api.trafficlight.getRedYellowGreenState,
     }
 
 

@@ -30,7 +30,7 @@ FIELDS = {
     "lane_end_at": (np.float64, np.inf),  # end of a lane the route must leave before
     "stop_at": (np.float64, np.inf),  # where the next stop ends
     "tls_at": (np.float64, np.inf),  # the next traffic light's stop line
-    "tls": (np.int64, -1),  # its index in Ahead.lights (-1: none)
+    "tls": (np.int64, -1),  # its index in ahead.Lights (-1: none)
     "tls_link": (np.int64, -1),  # the vehicle's link index at that light
     "light_stop": (np.bool_, False),  # stopping for that light (it is a virtual leader)
     "was_virtual": (np.bool_, False),  # a lane end bound as a virtual leader last step
