@@ -27,7 +27,6 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .sense import api_functions
 from .vehicles import Vehicles
 
 # Link states (SUMO's LinkState letters) that a vehicle may meet as a stop: red and
@@ -120,9 +119,9 @@ def _path(pairs: list, end: float) -> Path:
 class Ahead:
     """Route-ahead facts of the controlled vehicles, and the registries they index."""
 
-    def __init__(self, api, horizon: float, code):
+    def __init__(self, api, horizon: float, code, fn: dict):
         self.api = api
-        self._fn = api_functions(api)
+        self._fn = fn  # the getters (sense.api_functions)
         self.code = code  # lane id -> the sensor's lane number (sense.Sensor.code)
         self.horizon = float(horizon)  # m: nothing farther than this ahead is looked for
         self.has_tls = api.trafficlight.getIDCount() > 0

@@ -180,7 +180,7 @@ class Plugin(StepListener):
         self._relieve_closing = not lane_lists and self.modes == "everywhere"
         self._sensor = sense.Sensor(self._fn, opts.lookahead, lane_lists,
                                     sense.junction_entries(api))  # fmt: skip
-        self.ahead = Ahead(api, opts.lookahead, self._sensor.code)
+        self.ahead = Ahead(api, opts.lookahead, self._sensor.code, self._fn)
         self.setID(None)
         # The vTypes a model drives wholly carry their vehicles' SUMO settings from now on
         # (vtype_settings.carry), so that SUMO's insertion judges gaps with them too. '@' marks
