@@ -38,3 +38,35 @@ def test_draws_are_uniform_and_uncorrelated():
     a = rng.draws(keys, 0, rng.R1)
     b = rng.draws(keys, 0, rng.R)
     assert abs(np.corrcoef(a, b)[0, 1]) < 0.25
+
+
+MASK64 = (1 << 64) - 1
+
+
+def _splitmix64_draw(key: int, step: int, stream: int) -> float:
+    """The documented draw in Python integers: SplitMix64's output function at the counter
+    key + (4 step + stream + 1) * golden, its top 53 bits scaled to [0, 1)."""
+    z = (key + (step * rng.N_STREAMS + stream + 1) * 0x9E3779B97F4A7C15) & MASK64
+    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & MASK64
+    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & MASK64
+    z ^= z >> 31
+    return (z >> 11) / 2.0**53  # exact: a 53-bit integer times a power of two
+
+
+def test_a_draw_is_splitmix64_at_its_counter_to_the_last_bit():
+    # The compiled draw converts its 53 bits without a 64-bit integer conversion (which
+    # does not vectorise without AVX-512); the value must be the exact one all the same.
+    keys = rng.vehicle_keys(np.uint64(11), np.arange(300, dtype=np.int64))
+    for step in (0, 1, 7, 123_456, 2**40):
+        for stream in (rng.R1, rng.R, rng.RUBBERNECK):
+            got = rng.draws(keys, step, stream)
+            want = [_splitmix64_draw(int(k), step, stream) for k in keys]
+            assert got.tolist() == want
+
+
+def test_every_53_bit_integer_converts_to_its_own_double_exactly():
+    # Both halves of the conversion: bit 52 set (2**52 stays on) and clear (it comes off).
+    edges = [0, 1, 2, 2**52 - 1, 2**52, 2**52 + 1, 2**53 - 2, 2**53 - 1]
+    rand = np.random.default_rng(4).integers(0, 2**53, size=2000, dtype=np.uint64).tolist()
+    for k in edges + rand:
+        assert rng._exact_float(np.uint64(k)) == float(k)

@@ -13,6 +13,9 @@ import hashlib
 
 import numba
 import numpy as np
+from llvmlite import ir
+from numba import types
+from numba.extending import intrinsic
 
 # Streams. Equations (3) and (5) need r1 (switch or not) and r (the new time gap).
 R1 = 0
@@ -29,6 +32,34 @@ _S27 = np.uint64(27)
 _S31 = np.uint64(31)
 _S11 = np.uint64(11)
 _TO_UNIT = 1.0 / 9007199254740992.0  # 2**-53
+_LOW52 = np.uint64((1 << 52) - 1)
+_S52 = np.uint64(52)
+_ONE = np.uint64(1)
+_TWO52_BITS = np.uint64(0x4330000000000000)  # the bits of the double 2**52
+
+
+@intrinsic
+def _bits_as_float(typingctx, bits):
+    """The double whose IEEE-754 bits are the uint64 `bits` (a reinterpretation)."""
+    if bits != types.uint64:
+        return None
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.DoubleType())
+
+    return types.float64(types.uint64), codegen
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _exact_float(k):
+    """float(k) for an integer k < 2**53, exactly, in operations that vectorise without
+    AVX-512 (which alone converts 64-bit integers to doubles in vector registers; on AVX2
+    the conversion runs one lane at a time and was half the engine's step). The low 52 bits
+    go into the mantissa of 2**52 (a double of 2**52 + low), and 2**52 comes off again where
+    bit 52 of k is clear; both results are exact."""
+    low = _bits_as_float((k & _LOW52) | _TWO52_BITS)
+    top_clear = (k >> _S52) - _ONE  # all ones where bit 52 is clear, else 0
+    return low - _bits_as_float(top_clear & _TWO52_BITS)
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
@@ -55,8 +86,8 @@ def offset(step, stream):
 @numba.njit(cache=True, inline="always", error_model="numpy")
 def draw_at(key, off):
     """`draw` given `offset(step, stream)`."""
-    # Through int64: the 53-bit value fits, and signed conversion is one instruction.
-    return np.float64(np.int64(_mix(key + off) >> _S11)) * _TO_UNIT
+    # k * 2**-53 for the 53-bit k: exact, so the same double however k is converted.
+    return _exact_float(_mix(key + off) >> _S11) * _TO_UNIT
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
