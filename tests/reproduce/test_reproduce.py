@@ -44,7 +44,7 @@ def test_fig3_sync_is_undecided_without_a_grid_density_between_k1_and_k2():
         t3 = pd.DataFrame({"traffic.density_veh_km": densities,
                            "traffic.init": ["homogeneous"] * len(densities),
                            "label": ["S"] * len(densities)})  # fmt: skip
-        rows = {r["key"]: r for r in report.fd_claims(None, [kc], t1, g3, (k1, k2), t3)}
+        rows = {r["key"]: r for r in report.fd_claims([kc], t1, g3, (k1, k2), t3)}
         return rows["fig3-sync"]
 
     none = sync([15.0, 45.0])

@@ -191,6 +191,11 @@ class Ahead:
             self._lane_speed[k] = self._max_speed(lane)
         return k
 
+    def lane_limits(self) -> np.ndarray:
+        """Each limit lane's max speed (by the `limit_lane` field), as the last refresh or
+        check read it (a change through TraCI is seen within 1 s)."""
+        return self._lane_speed
+
     # ---- one vehicle, when its lane changes ---------------------------------------------------
 
     def refresh(self, V: Vehicles, i: int, lane: str, pos: float, v_cap: float,
@@ -401,10 +406,3 @@ class Ahead:
         dist = self.api.vehicle.getDrivingDistance(vid, self.api.lane.getEdgeID(s.lane),
                                                    s.endPos)  # fmt: skip
         return pos + dist if 0 <= dist <= self.horizon else math.inf
-
-    # ---- every step, for all controlled vehicles at once ---------------------------------------
-
-    def lane_limits(self) -> np.ndarray:
-        """Each limit lane's max speed (by the `limit_lane` field), as the last refresh or
-        check read it (a change through TraCI is seen within 1 s)."""
-        return self._lane_speed

@@ -191,7 +191,7 @@ def fd_analysis(
     return g, crit
 
 
-def fd_claims(g1, crit1, t1, g3, crit3, t3) -> list[dict]:
+def fd_claims(crit1, t1, g3, crit3, t3) -> list[dict]:
     """The claims of Figs 1 and 3, each with what would make it false next to it."""
     rows = []
     # False when P(jammed) never crosses 1/2 on 2D-IDM's homogeneous branch (no K_c).
@@ -321,9 +321,9 @@ def reproduce(out: Path, plan: Plan | None = None) -> Path:
         views[r] = tables, job_dir
         tag = "" if i == 0 else f"-{r}"
         rows[r] = claim_rows(plan, tables, job_dir)
-        g1, crit1 = fd_analysis("fig1", "2d-idm", tables["fig1"], job_dir["fig1"], out, plan, tag)
+        _, crit1 = fd_analysis("fig1", "2d-idm", tables["fig1"], job_dir["fig1"], out, plan, tag)
         g3, crit3 = fd_analysis("fig3", "2d-iidm", tables["fig3"], job_dir["fig3"], out, plan, tag)
-        rows[r][:0] = fd_claims(g1, crit1, tables["fig1"], g3, crit3, tables["fig3"])
+        rows[r][:0] = fd_claims(crit1, tables["fig1"], g3, crit3, tables["fig3"])
         crit[r] = crit1 + crit3
     claims_table = side_by_side(rows, plan.readings)
     with atomic_path(out / "claims.csv") as tmp:
