@@ -53,10 +53,10 @@ def _bits_as_float(typingctx, bits):
 @numba.njit(cache=True, inline="always", error_model="numpy")
 def _exact_float(k):
     """float(k) for an integer k < 2**53, exactly, in operations that vectorise without
-    AVX-512 (which alone converts 64-bit integers to doubles in vector registers; on AVX2
-    the conversion runs one lane at a time and was half the engine's step). The low 52 bits
-    go into the mantissa of 2**52 (a double of 2**52 + low), and 2**52 comes off again where
-    bit 52 of k is clear; both results are exact."""
+    AVX-512 (which alone converts 64-bit integers to doubles in vector registers; with AVX2
+    the engine's loop converted lane by lane, and ran at 0.85 of its speed now). The low 52
+    bits go into the mantissa of 2**52, which gives the double 2**52 + low: that is k where
+    bit 52 of k is set, and 2**52 comes off again where it is clear. Both are exact."""
     low = _bits_as_float((k & _LOW52) | _TWO52_BITS)
     top_clear = (k >> _S52) - _ONE  # all ones where bit 52 is clear, else 0
     return low - _bits_as_float(top_clear & _TWO52_BITS)
