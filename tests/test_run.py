@@ -233,3 +233,40 @@ def test_a_summary_with_a_non_finite_number_fails_the_run_and_names_the_field(
     assert "stats.mean_speed_kmh" in s["reason"]
     assert s["stats"]["mean_speed_kmh"] is None
     assert s["stats"]["flow_veh_h"] > 0  # the finite fields are kept
+
+
+def test_the_merged_trajectories_depend_on_the_rows_only_not_on_the_parts(tmp_path):
+    # A run's parts are written plain, for speed; the merged file must be the bytes that
+    # the same rows give however they were cut into parts and however those were encoded.
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from sumo_iidm.record import trajectories
+
+    g = np.random.default_rng(3)
+    steps = [(float(t), np.arange(400), g.uniform(0, 5000, 400), g.uniform(0, 30, 400))
+             for t in range(60)]  # fmt: skip
+
+    def written(name: str, every: int) -> bytes:
+        (tmp_path / name).mkdir()
+        w = trajectories.TrajectoryWriter(tmp_path / name / trajectories.FILE)
+        for k, (t, ids, x, v) in enumerate(steps):
+            w.add(t, ids, x, v)
+            if every and k % every == every - 1:
+                w.checkpoint()
+        w.close()
+        assert not (tmp_path / name / trajectories.PARTS).exists()
+        return (tmp_path / name / trajectories.FILE).read_bytes()
+
+    one_part, many_parts = written("a", 0), written("b", 7)
+    assert one_part == many_parts
+    # parts encoded as they used to be (zstd, dictionaries), merged
+    table = pq.read_table(tmp_path / "a" / trajectories.FILE)
+    old = []
+    for k, lo in enumerate(range(0, table.num_rows, 5000)):
+        old.append(tmp_path / f"old-{k:06d}.parquet")
+        pq.write_table(table.slice(lo, 5000), old[-1], compression="zstd")
+    trajectories.merge(old, tmp_path / "merged.parquet", trajectories.schema(False))
+    assert (tmp_path / "merged.parquet").read_bytes() == one_part
+    assert table.equals(pa.Table.from_pandas(trajectories.read_trajectories(tmp_path / "a"),
+                                             preserve_index=False))  # fmt: skip

@@ -75,7 +75,13 @@ class TrajectoryWriter:
         table = pa.Table.from_arrays(cols, schema=self.schema)
         part = self.parts_dir / f"part-{self._parts:06d}.parquet"
         with io.atomic_path(part) as tmp:
-            pq.write_table(table, tmp, compression="zstd")
+            # LZ4 without dictionaries: a part is read once, by `merge` (or after a killed
+            # run), and zstd with dictionaries took 2.3-3.3 times as long to write and 2.5-3
+            # times as long to read, for about the same size (12.6 against 12.4 bytes a row
+            # of a fig5c run; plain parts, 32, fill a full disk before the first part
+            # closes). The merged file is encoded as before: its bytes do not depend on how
+            # the parts were.
+            pq.write_table(table, tmp, compression="lz4", use_dictionary=False)
         self._parts += 1
         self.rows_written += self._rows
         self._buffer, self._rows = [], 0
