@@ -68,6 +68,38 @@ def test_two_jams_close_together_each_show_the_outflow():
         assert j["outflow_veh_h"] == pytest.approx(jam.outflow_veh_h, rel=0.01)
 
 
+def test_the_inside_of_each_jam_is_every_slow_sample_in_its_cells(monkeypatch):
+    # `inside` takes the slow samples once a run and looks up each jam's cells among them;
+    # it must give what a mask of the jam's cells over all samples gives, bit for bit. Two
+    # jams, on fields of 51 x 50 and 61 x 50 cells (time by space; a cell's number depends
+    # on the field's width).
+    seen = []
+
+    def checked(track, cc, s, v_jam_kmh):
+        got = inside(track, cc, s, v_jam_kmh)
+        mask = jams._track_mask(track, cc.field.speed_kmh.shape, cc.periodic)
+        rows, cols = mask.shape
+        ok = (s.row >= 0) & (s.row < rows) & (s.col >= 0) & (s.col < cols)
+        sel = np.zeros(s.t.size, dtype=bool)
+        sel[ok] = mask[s.row[ok], s.col[ok]]
+        sel &= jams.to_kmh(s.v) < v_jam_kmh
+        d = s.spacing[sel]
+        d = d[np.isfinite(d)]
+        assert got["jam_samples"] == int(sel.sum()) > 0
+        assert got["jam_speed_kmh"] == float(jams.to_kmh(s.v[sel].mean()))
+        assert got["jam_density_veh_km"] == float(1000.0 / d.mean())
+        seen.append(mask.shape)
+        return got
+
+    inside = jams.inside
+    monkeypatch.setattr(jams, "inside", checked)
+    jam = RingJam(n_vehicles=170, second_jam_at=0.2)
+    for t_end in (1500.0, 1800.0):
+        res = classify_run(ring_jam_trajectories(jam, t_end), "ring", ring_length=5000.0)
+        assert res["n_jams"] == 2
+    assert sorted(set(seen)) == [(51, 50), (61, 50)]
+
+
 def test_spacings_to_the_leader_on_ring_and_open_road():
     t = np.array([0.0, 0.0, 0.0, 1.0, 1.0])
     x = np.array([10.0, 90.0, 50.0, 20.0, 5.0])

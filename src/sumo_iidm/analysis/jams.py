@@ -33,6 +33,7 @@ them on the track (`JamTrack.parameters`); `classify._jam_summary` reports them.
   Its agreement with the measured density inside checks the three measurements together.
 """
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -59,6 +60,9 @@ class Samples:
     by_row: list  # per field row, the indices of its samples
     dt_rec: float  # sampling interval, s
     ring_length: float | None
+    # (field shape, jam speed threshold) -> the samples in a cell and below it, with their
+    # cells (`_slow_in_cells`): the same for every jam of a run
+    slow: dict = dataclasses.field(default_factory=dict, repr=False)
 
 
 def sample_interval_s(t: np.ndarray) -> float:
@@ -178,19 +182,30 @@ def outflow(track, cc, s: Samples, v_jam_kmh: float, barrier_m: float | None = N
     }
 
 
+def _slow_in_cells(s: Samples, shape, v_jam_kmh: float):
+    """(indices, flat cell numbers) of the samples inside the field and below the jam speed,
+    in the samples' order; computed once a run (`Samples.slow`)."""
+    key = (shape, v_jam_kmh)
+    if key not in s.slow:
+        ok = (s.row >= 0) & (s.row < shape[0]) & (s.col >= 0) & (s.col < shape[1])
+        idx = np.flatnonzero(ok & (to_kmh(s.v) < v_jam_kmh))
+        s.slow[key] = (idx, s.row[idx] * shape[1] + s.col[idx])
+    return s.slow[key]
+
+
 def inside(track, cc, s: Samples, v_jam_kmh: float) -> dict:
-    """Speed and density of the vehicles standing or crawling in the jam."""
-    mask = _track_mask(track, cc.field.speed_kmh.shape, cc.periodic)
-    ok = (s.row >= 0) & (s.row < mask.shape[0]) & (s.col >= 0) & (s.col < mask.shape[1])
-    sel = np.zeros(s.t.size, dtype=bool)
-    sel[ok] = mask[s.row[ok], s.col[ok]]
-    sel &= to_kmh(s.v) < v_jam_kmh
+    """Speed and density of the vehicles standing or crawling in the jam: the samples in the
+    track's cells below the jam speed (in the samples' order, so that the means add them
+    up as a mask over all samples would)."""
+    shape = cc.field.speed_kmh.shape
+    slow, cell = _slow_in_cells(s, shape, v_jam_kmh)
+    sel = slow[_track_mask(track, shape, cc.periodic).ravel()[cell]]
     d = s.spacing[sel]
     d = d[np.isfinite(d)]
     return {
-        "jam_speed_kmh": float(to_kmh(s.v[sel].mean())) if sel.any() else None,
+        "jam_speed_kmh": float(to_kmh(s.v[sel].mean())) if sel.size else None,
         "jam_density_veh_km": float(1000.0 / d.mean()) if d.size else None,
-        "jam_samples": int(sel.sum()),
+        "jam_samples": int(sel.size),
     }
 
 
