@@ -236,9 +236,9 @@ def test_a_summary_with_a_non_finite_number_fails_the_run_and_names_the_field(
 
 
 def test_the_merged_trajectories_depend_on_the_rows_only_not_on_the_parts(tmp_path):
-    # A run's parts are written plain, for speed; the merged file must be the bytes that
-    # the same rows give however they were cut into parts and however those were encoded.
-    import pyarrow as pa
+    # A run's parts are written with LZ4 and no dictionaries, for speed; the merged file
+    # must be the bytes that the same rows give however they were cut into parts and
+    # however those were encoded.
     import pyarrow.parquet as pq
 
     from sumo_iidm.record import trajectories
@@ -268,5 +268,7 @@ def test_the_merged_trajectories_depend_on_the_rows_only_not_on_the_parts(tmp_pa
         pq.write_table(table.slice(lo, 5000), old[-1], compression="zstd")
     trajectories.merge(old, tmp_path / "merged.parquet", trajectories.schema(False))
     assert (tmp_path / "merged.parquet").read_bytes() == one_part
-    assert table.equals(pa.Table.from_pandas(trajectories.read_trajectories(tmp_path / "a"),
-                                             preserve_index=False))  # fmt: skip
+    # and the merged rows are the rows added, in their order
+    for name, col in zip(("t", "id", "x", "v"), zip(*steps, strict=True), strict=True):
+        want = np.concatenate([np.full(400, c) if name == "t" else c for c in col])
+        assert np.array_equal(table[name].to_numpy(), want)
