@@ -146,33 +146,69 @@ def _started(tmp_path):
     return ["-c", str(res.config)]
 
 
-def test_a_sumo_error_mid_step_is_a_run_error_with_the_time(tmp_path, sumo_simulation):
+class _Reads:
+    """The compiled calls (sumo/compiled.py) with `change(ids, v)` applied to each fleet read."""
+
+    def __init__(self, batch, change):
+        self.batch, self.change = batch, change
+
+    def read(self, ids, before, v, pos):
+        lanes = self.batch.read(ids, before, v, pos)
+        if v is not None:
+            self.change(ids, v)
+        return lanes
+
+    def __getattr__(self, name):
+        return getattr(self.batch, name)
+
+
+def _use(plugin, calls: str) -> None:
+    if calls == "python":
+        plugin._fn["batch"] = None
+    elif plugin.calls != "compiled":
+        pytest.skip(f"the compiled calls are not available here ({plugin.calls})")
+
+
+def _break_speeds(plugin, change):
+    """Make the plugin's speed reads pass through `change(vid, v) -> v`, on whichever path
+    it reads them (the compiled calls or libsumo's getters from Python)."""
+    fn = plugin._fn
+    if fn["batch"] is not None:
+        fn["batch"] = _Reads(fn["batch"], lambda ids, v: v.__setitem__(
+            slice(None), [change(vid, x) for vid, x in zip(ids, v, strict=True)]))  # fmt: skip
+    speed = fn["speed"]
+    fn["speed"] = lambda vid: change(vid, speed(vid))
+
+
+@pytest.mark.parametrize("calls", ["compiled", "python"])
+def test_a_sumo_error_mid_step_is_a_run_error_with_the_time(tmp_path, sumo_simulation, calls):
     with sumo_simulation(_started(tmp_path), seed=1) as (api, plugin):
+        _use(plugin, calls)
         for _ in range(200):
             api.simulationStep()
             plugin.step()
-        speed = plugin._fn["speed"]
 
-        def broken(vid):
+        def broken(vid, v):
             if vid == plugin.V.ids[0]:
                 raise api.TraCIException(f"vehicle {vid} broke")
-            return speed(vid)
+            return v
 
-        plugin._fn["speed"] = broken
+        _break_speeds(plugin, broken)
         api.simulationStep()
         with pytest.raises(RunError, match=r"SUMO failed at t = 20\.0 s: vehicle .* broke"):
             plugin.step()
 
 
+@pytest.mark.parametrize("calls", ["compiled", "python"])
 def test_a_non_finite_state_from_sumo_is_a_run_error_naming_the_vehicle(tmp_path,
-                                                                        sumo_simulation):  # fmt: skip
+                                                                        sumo_simulation, calls):  # fmt: skip
     with sumo_simulation(_started(tmp_path), seed=1) as (api, plugin):
+        _use(plugin, calls)
         for _ in range(200):
             api.simulationStep()
             plugin.step()
-        speed = plugin._fn["speed"]
         bad = plugin.V.ids[0]
-        plugin._fn["speed"] = lambda vid: math.nan if vid == bad else speed(vid)
+        _break_speeds(plugin, lambda vid, v: math.nan if vid == bad else v)
         api.simulationStep()
         with pytest.raises(RunError, match=f"non-finite .* of vehicle {bad} at step 200"):
             plugin.step()

@@ -164,6 +164,7 @@ class Plugin(StepListener):
         self._collisions = Collisions()
         self._ending = None  # lanes that end beside a lane that goes on (merging.py)
         self._fn = sense.api_functions(api)
+        self.calls = self._fn["calls"]  # "compiled", or "python: why" (sumo/compiled.py)
         self._errors = (api.TraCIException, getattr(api, "FatalTraCIError", RuntimeError))
         self._stepped_at = None
         self._check_options()
@@ -362,10 +363,13 @@ class Plugin(StepListener):
         near = constraints.near_conflict(V, r)
         safe = constraints.speed_modes(self.api, V, near, self.modes)
         # Send what changed; a commanded speed persists in SUMO until the next one.
-        sent = V["sent"]
-        set_speed, ids = self._fn["set_speed"], V.ids
-        for i in np.flatnonzero(v_next != sent).tolist():
-            set_speed(ids[i], float(v_next[i]))
+        sent, ids, batch = V["sent"], V.ids, self._fn["batch"]
+        if batch is not None:
+            batch.set_speeds(ids, v_next, sent)
+        else:
+            set_speed = self._fn["set_speed"]
+            for i in np.flatnonzero(v_next != sent).tolist():
+                set_speed(ids[i], float(v_next[i]))
         sent[:] = v_next
         V["v_seen"][:] = v
         c.controlled_vehicle_steps += n

@@ -95,6 +95,8 @@ def _run(req, out: Path, gui: bool, opts: Options) -> dict:
                         distributions=res.distributions, **opts.keywords())  # fmt: skip
         # "everywhere" where the config turns on SUMO's sublane model (Plugin.modes)
         summary["right_of_way_applied"] = plugin.modes
+        # libsumo's calls from compiled code, or from Python and why (sumo/compiled.py)
+        summary["libsumo_calls"] = plugin.calls
         sim = api.simulation
         t_end = res.end
         begin = sim.getTime()

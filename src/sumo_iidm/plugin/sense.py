@@ -1,8 +1,9 @@
 """What SUMO tells the plugin about every controlled vehicle each step.
 
-Three getters per vehicle (speed, lane, lane position), each mapped over the fleet with
-libsumo's raw functions, which skip a Python frame per call; the allowed speed is read where
-the lane changed, and for every vehicle once a second. The leader: on the
+Three getters per vehicle (speed, lane, lane position), made for the whole fleet in one
+call of the compiled module (sumo/compiled.py), or, where it is not available, each mapped over
+the fleet with libsumo's raw functions, which skip a Python frame per call; the allowed
+speed is read where the lane changed, and for every vehicle once a second. The leader: on the
 vehicle's own lane it is the next vehicle of the lane's list (`lane.getLastStepVehicleIDs`,
 ordered by position), with the gap from the two positions and the leader's length; only the
 front vehicle of each lane asks SUMO's `getLeader`, whose search beyond the lane end, across
@@ -44,11 +45,18 @@ class Readings(NamedTuple):
 
 
 def api_functions(api) -> dict:
-    """The getters and setters used every step; libsumo's raw functions where available."""
+    """The getters and setters used every step; libsumo's raw functions where available,
+    and under "batch" its compiled calls for a fleet (sumo/compiled.py; None where there are
+    none), with "calls" saying which are used."""
     if getattr(api, "__name__", "") == "libsumo":
         import libsumo._libsumo as raw
 
+        from ..sumo import compiled
+
+        batch = compiled.load()
         return {
+            "batch": batch,
+            "calls": "compiled" if batch is not None else f"python: {compiled.reason()}",
             "speed": raw.vehicle_getSpeed,
             "allowed": raw.vehicle_getAllowedSpeed,
             "leader": raw.vehicle_getLeader,
@@ -64,6 +72,8 @@ def api_functions(api) -> dict:
         }
     v = api.vehicle
     return {
+        "batch": None,
+        "calls": "python: a TraCI connection",
         "speed": v.getSpeed,
         "allowed": v.getAllowedSpeed,
         "leader": v.getLeader,
@@ -209,17 +219,23 @@ class Sensor:
         fn = self.fn
         ids = V.ids
         n = len(ids)
-        speed, lane_pos, lane_of = fn["speed"], fn["lane_pos"], fn["lane"]
-        v = np.fromiter(map(speed, ids), dtype=np.float64, count=n)
-        lanes = list(map(lane_of, ids))
-        pos = np.fromiter(map(lane_pos, ids), dtype=np.float64, count=n)
+        lane_pos, lane_of, batch = fn["lane_pos"], fn["lane"], fn["batch"]
         before = V.lanes
+        if batch is not None:
+            v, pos = np.empty(n), np.empty(n)
+            lanes = batch.read(ids, before, v, pos)  # a lane unchanged is `before`'s object
+        else:
+            v = np.fromiter(map(fn["speed"], ids), dtype=np.float64, count=n)
+            lanes = list(map(lane_of, ids))
+            pos = np.fromiter(map(lane_pos, ids), dtype=np.float64, count=n)
         moved = ([] if lanes == before else
                  list(itertools.compress(range(n), map(str.__ne__, lanes, before))))  # fmt: skip
         # The allowed speed changes with the lane; a limit or speed factor set through
         # TraCI is seen at the next check (`recheck`, once a second, as the limits ahead).
         allowed, get_allowed = V["allowed"], fn["allowed"]
-        if recheck:
+        if recheck and batch is not None:
+            batch.allowed_speeds(ids, allowed)
+        elif recheck:
             allowed[:] = np.fromiter(map(get_allowed, ids), dtype=np.float64, count=n)
         else:
             for i in moved:
@@ -244,9 +260,14 @@ class Sensor:
         if len(on_road) > n:  # others on the road
             others = list(itertools.filterfalse(V.slot.__contains__, on_road))
             everyone = ids + others
-            pos_all = np.concatenate((pos, np.fromiter(map(lane_pos, others), np.float64,
-                                                       len(others))))  # fmt: skip
-            code = np.concatenate((code, self._codes(list(map(lane_of, others)))))
+            if batch is not None:
+                pos_others = np.empty(len(others))
+                lanes_others = batch.read(others, [], None, pos_others)
+            else:
+                pos_others = np.fromiter(map(lane_pos, others), np.float64, len(others))
+                lanes_others = list(map(lane_of, others))
+            pos_all = np.concatenate((pos, pos_others))
+            code = np.concatenate((code, self._codes(lanes_others)))
         length = V["length"]
         if self.entries:
             everyone, pos_all, code = self._rears(everyone, pos_all, code, length, n)
