@@ -9,7 +9,10 @@ and maximum microseconds per call are printed:
 - vehicle subscriptions (speed, lane, allowed speed, leader) read by
   getAllSubscriptionResults, and one context subscription of the simulation (every
   vehicle's speed, lane and allowed speed) read by getContextSubscriptionResults: each the
-  cost per vehicle of the step's extra time plus the read, against plain getters.
+  cost per vehicle of the step's extra time plus the read, against plain getters;
+- the compiled calls for the fleet (sumo/compiled.py), per vehicle: speed, lane position
+  and lane in one call, against the three raw getters mapped as the plugin maps them
+  without it; setSpeed; getAllowedSpeed.
 
 Asserts nothing; the figures go into the README and the issue.
 
@@ -164,7 +167,41 @@ def main() -> None:
             ),
         )
         print(f"simulation step without subscriptions: median {plain_step / 1e3:.2f} ms")
+        compiled_calls(ls, ids, r)
         ls.close()
+
+
+def compiled_calls(ls, ids: list, r: int) -> None:
+    """The compiled calls against libsumo's raw functions mapped over the fleet."""
+    import libsumo._libsumo as raw
+    import numpy as np
+
+    from sumo_iidm.sumo import compiled
+
+    batch = compiled.load()
+    if batch is None:
+        print(f"compiled calls: not available ({compiled.reason()})")
+        return
+    n = len(ids)
+    v, pos, out = np.empty(n), np.empty(n), np.empty(n)
+    lanes = batch.read(ids, [], v, pos)
+
+    def mapped():
+        np.fromiter(map(raw.vehicle_getSpeed, ids), np.float64, n)
+        list(map(raw.vehicle_getLaneID, ids))
+        np.fromiter(map(raw.vehicle_getLanePosition, ids), np.float64, n)
+
+    sent = np.full(n, np.nan)  # nothing sent yet: every speed goes
+    print("the compiled calls (sumo/compiled.py), per vehicle:")
+    line("speed, position, lane: raw getters mapped", per_call_us(mapped, n, r))
+    line("speed, position, lane: compiled read", per_call_us(
+        lambda: batch.read(ids, lanes, v, pos), n, r))  # fmt: skip
+    line("setSpeed: raw, in a loop", per_call_us(
+        lambda: [raw.vehicle_setSpeed(i, x) for i, x in zip(ids, v.tolist())], n, r))  # fmt: skip
+    line("setSpeed: compiled", per_call_us(lambda: batch.set_speeds(ids, v, sent), n, r))
+    line("getAllowedSpeed: compiled", per_call_us(lambda: batch.allowed_speeds(ids, out), n, r))
+    for i in ids:
+        ls.vehicle.setSpeed(i, -1.0)
 
 
 if __name__ == "__main__":

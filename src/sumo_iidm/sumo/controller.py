@@ -288,6 +288,11 @@ class Controller:
         except ImportError:
             fast = False
         self._set_speed = raw.vehicle_setSpeed if fast else api.vehicle.setSpeed
+        self._batch = None
+        if fast:
+            from . import compiled
+
+            self._batch = compiled.load()
         self._get_speed = raw.vehicle_getSpeed if fast else api.vehicle.getSpeed
         self._get_distance = raw.vehicle_getDistance if fast else api.vehicle.getDistance
         self._remove = api.vehicle.remove
@@ -339,21 +344,21 @@ class Controller:
                 self.present[i] = False
             self._head = head
         v = f.v[head:tail]
-        changed = np.flatnonzero(v != self._sent[head:tail])
-        if changed.size == tail - head:
-            targets, speeds = ids[head:tail], v.tolist()
-        elif changed.size:
-            pick = changed + head
-            targets = [ids[i] for i in pick.tolist()]
-            speeds = v[changed].tolist()
-        else:
-            targets, speeds = [], []
-        self._sent[head:tail] = v
         try:
-            for _ in map(self._set_speed, targets, speeds):
-                pass
+            if self._batch is not None:  # the fleet's setSpeed in one call (compiled.py)
+                self._batch.set_speeds(ids[head:tail], v, self._sent[head:tail])
+            else:
+                changed = np.flatnonzero(v != self._sent[head:tail])
+                if changed.size == tail - head:
+                    targets, speeds = ids[head:tail], v.tolist()
+                else:
+                    targets = [ids[i] for i in (changed + head).tolist()]
+                    speeds = v[changed].tolist()
+                for _ in map(self._set_speed, targets, speeds):
+                    pass
         except self._errors as err:
             raise RunError(f"SUMO failed at t = {self.time:.1f} s setting speeds: {err}") from None
+        self._sent[head:tail] = v
         self._api_call(self._simulation_step)
         self.steps += 1
         return events
