@@ -184,7 +184,7 @@ def compiled_calls(ls, ids: list, r: int) -> None:
         return
     n = len(ids)
     v, pos, out = np.empty(n), np.empty(n), np.empty(n)
-    lanes = batch.read(ids, [], v, pos)
+    lanes, _ = batch.read(ids, [], v, pos)
 
     def mapped():
         np.fromiter(map(raw.vehicle_getSpeed, ids), np.float64, n)

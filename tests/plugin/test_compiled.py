@@ -11,8 +11,7 @@ import shutil
 import numpy as np
 import pytest
 
-from sumo_iidm.sumo import compiled
-from sumo_iidm.sumo import citynets
+from sumo_iidm.sumo import citynets, compiled
 
 pytestmark = pytest.mark.filterwarnings("ignore:vType .* minGap:UserWarning")
 
@@ -41,18 +40,21 @@ def _city_args(city, end):
 
 
 def test_the_compiled_calls_read_what_libsumos_getters_read(tmp_path, sumo_simulation):
-    """Speeds, lane positions, lanes and allowed speeds of every vehicle on the road (buses
-    of SUMO's own model too), bit for bit, through 300 s of the small city; an unchanged lane
-    is the very object it was compared with."""
+    """Speeds, lane positions, lanes, allowed speeds and route ids of every vehicle on the
+    road (buses of SUMO's own model too), the limits of the lanes they are on, and the
+    vehicles on the road that the plugin does not drive, bit for bit, through 300 s of the
+    small city; an unchanged lane or route is the very object it was compared with, and the
+    lane changes are the indices where the lane differs."""
     module = _module()
     city = citynets.build("city", tmp_path, seed=1)
     import libsumo._libsumo as raw
 
-    checked = kept = changed = 0
+    checked = kept = changed = others = 0
     with sumo_simulation(_city_args(city, 300), seed=1, vtypes={"private": "2d-iidm"}) as (
         api, plugin,
     ):  # fmt: skip
         before: list[str] = []
+        routes: list[str] = []
         while api.simulation.getTime() < 300.0:
             api.simulationStep()
             plugin.step()
@@ -60,7 +62,7 @@ def test_the_compiled_calls_read_what_libsumos_getters_read(tmp_path, sumo_simul
             n = len(ids)
             v, pos, allowed = np.empty(n), np.empty(n), np.empty(n)
             old = before if len(before) == n else []
-            lanes = module.read(ids, old, v, pos)
+            lanes, moved = module.read(ids, old, v, pos)
             module.allowed_speeds(ids, allowed)
             assert v.tobytes() == np.array([raw.vehicle_getSpeed(i) for i in ids]).tobytes()
             assert (
@@ -71,15 +73,27 @@ def test_the_compiled_calls_read_what_libsumos_getters_read(tmp_path, sumo_simul
                 == np.array([raw.vehicle_getAllowedSpeed(i) for i in ids]).tobytes()
             )
             assert lanes == [raw.vehicle_getLaneID(i) for i in ids]
+            assert moved == [k for k, lane in enumerate(old) if lane != lanes[k]]
             for k, lane in enumerate(old):
                 if lane == lanes[k]:
                     assert lanes[k] is lane
                     kept += 1
                 else:
                     changed += 1
+            limits = np.empty(n)
+            module.lane_max_speeds(lanes, limits)
+            assert limits.tolist() == [raw.lane_getMaxSpeed(ln) for ln in lanes]
+            old_routes = routes if len(routes) == n else []
+            routes = module.route_ids(ids, old_routes)
+            assert routes == [raw.vehicle_getRouteID(i) for i in ids]
+            assert all(a is b for a, b in zip(routes, old_routes) if a == b)
+            not_mine = module.others(plugin.V.slot)
+            assert not_mine == [i for i in ids if i not in plugin.V.slot]
             checked += n
+            others += len(not_mine)
             before = lanes
     assert checked > 50_000 and kept > 10_000 and changed > 100, (checked, kept, changed)
+    assert 0 < others < checked, (others, checked)
 
 
 def test_set_speeds_commands_exactly_the_vehicles_whose_speed_changed(tmp_path,
@@ -122,6 +136,8 @@ def test_sumos_errors_are_raised_as_libsumos_exception_and_bad_arrays_are_refuse
             module.set_speeds(["nope"], np.ones(1), np.zeros(1))
     with pytest.raises(TypeError, match="float64"):
         module.read(["a", "b"], [], np.empty(1), np.empty(2))
+    with pytest.raises(TypeError, match="dict"):
+        module.others(["a"])
     with pytest.raises(TypeError, match="float64"):
         module.set_speeds(["a"], np.zeros(1, dtype=np.float32), np.zeros(1))
 

@@ -253,7 +253,13 @@ class Ahead:
         changed, to be read again (`refresh`). The controller calls this once a second: such
         a change takes effect within 1 s."""
         lanes = list(set(itertools.chain.from_iterable(filter(None, V.watched))))
-        now = list(map(self._fn["max_speed"], lanes))
+        batch = self._fn["batch"]  # the compiled calls (sumo/compiled.py), or None
+        if batch is not None:
+            limits = np.empty(len(lanes))
+            batch.lane_max_speeds(lanes, limits)
+            now = limits.tolist()
+        else:
+            now = list(map(self._fn["max_speed"], lanes))
         cached = list(map(self._speed.get, lanes))
         changed = set()
         if now != cached:
@@ -264,7 +270,8 @@ class Ahead:
                     k = self._lane_index.get(ln)
                     if k is not None:
                         self._lane_speed[k] = limit
-        routes = list(map(self._fn["route_id"], V.ids))
+        routes = (batch.route_ids(V.ids, V.routes) if batch is not None
+                  else list(map(self._fn["route_id"], V.ids)))  # fmt: skip
         stale = [i for i, (w, route, was) in enumerate(zip(V.watched, routes, V.routes,
                                                            strict=True))
                  if w and (route != was or not changed.isdisjoint(w))]  # fmt: skip
@@ -302,6 +309,7 @@ class Ahead:
             yield at + step.length, step.lane, step.foes
             at += step.length + self.length(step.lane)
             j += 1
+
     def _lane_end(self, best_lanes, lane: str) -> float:
         """Where the lane ends if the route needs another lane first (inf: it goes on)."""
         if lane.startswith(":"):

@@ -223,13 +223,13 @@ class Sensor:
         before = V.lanes
         if batch is not None:
             v, pos = np.empty(n), np.empty(n)
-            lanes = batch.read(ids, before, v, pos)  # a lane unchanged is `before`'s object
+            lanes, moved = batch.read(ids, before, v, pos)
         else:
             v = np.fromiter(map(fn["speed"], ids), dtype=np.float64, count=n)
             lanes = list(map(lane_of, ids))
             pos = np.fromiter(map(lane_pos, ids), dtype=np.float64, count=n)
-        moved = ([] if lanes == before else
-                 list(itertools.compress(range(n), map(str.__ne__, lanes, before))))  # fmt: skip
+            moved = ([] if lanes == before else
+                     list(itertools.compress(range(n), map(str.__ne__, lanes, before))))  # fmt: skip
         # The allowed speed changes with the lane; a limit or speed factor set through
         # TraCI is seen at the next check (`recheck`, once a second, as the limits ahead).
         allowed, get_allowed = V["allowed"], fn["allowed"]
@@ -256,13 +256,17 @@ class Sensor:
             code[i] = self.code(lanes[i])
         everyone = ids
         pos_all = pos
-        on_road = fn["all"]()
-        if len(on_road) > n:  # others on the road
-            others = list(itertools.filterfalse(V.slot.__contains__, on_road))
+        if batch is not None:
+            others = batch.others(V.slot)
+        else:
+            on_road = fn["all"]()
+            others = (list(itertools.filterfalse(V.slot.__contains__, on_road))
+                      if len(on_road) > n else [])  # fmt: skip
+        if others:  # others on the road
             everyone = ids + others
             if batch is not None:
                 pos_others = np.empty(len(others))
-                lanes_others = batch.read(others, [], None, pos_others)
+                lanes_others, _ = batch.read(others, [], None, pos_others)
             else:
                 pos_others = np.fromiter(map(lane_pos, others), np.float64, len(others))
                 lanes_others = list(map(lane_of, others))

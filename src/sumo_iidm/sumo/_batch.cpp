@@ -10,6 +10,9 @@
 
 #include <string>
 
+#include <vector>
+
+#include <libsumo/Lane.h>
 #include <libsumo/Vehicle.h>
 
 namespace {
@@ -61,10 +64,26 @@ bool guarded(F body) {
     return !PyErr_Occurred();
 }
 
-// read(ids, before, v, pos) -> lanes
-// Speeds into `v` (unless None) and lane positions into `pos`; returns the lane ids, where a
+// `value` as a str: `old` itself where it is a str of the same text, else a new one.
+PyObject* same_or_new(const std::string& value, PyObject* old) {
+    if (old != nullptr && PyUnicode_Check(old)) {
+        Py_ssize_t m;
+        const char* p = PyUnicode_AsUTF8AndSize(old, &m);
+        if (p == nullptr) throw PythonError();
+        if (static_cast<size_t>(m) == value.size() && value.compare(0, value.size(), p, m) == 0) {
+            Py_INCREF(old);
+            return old;
+        }
+    }
+    PyObject* item = PyUnicode_FromStringAndSize(value.data(), static_cast<Py_ssize_t>(value.size()));
+    if (item == nullptr) throw PythonError();
+    return item;
+}
+
+// read(ids, before, v, pos) -> (lanes, moved)
+// Speeds into `v` (unless None) and lane positions into `pos`. Returns the lane ids, where a
 // vehicle's lane equals its entry of `before` (a list as long as `ids`, or empty) as that very
-// object, so that comparing with `before` is an identity test for most vehicles.
+// object, and the indices whose lane differs from `before` (none if `before` is empty).
 PyObject* read(PyObject*, PyObject* args) {
     PyObject *ids, *before, *v_obj, *pos_obj;
     if (!PyArg_ParseTuple(args, "O!O!OO", &PyList_Type, &ids, &PyList_Type, &before, &v_obj,
@@ -77,37 +96,90 @@ PyObject* read(PyObject*, PyObject* args) {
     if ((v_obj != Py_None && !v.get(v_obj, n)) || !pos.get(pos_obj, n)) return nullptr;
     PyObject* lanes = PyList_New(n);
     if (lanes == nullptr) return nullptr;
+    PyObject* moved = PyList_New(0);
+    if (moved == nullptr) {
+        Py_DECREF(lanes);
+        return nullptr;
+    }
     std::string id;
     const bool ok = guarded([&] {
         for (Py_ssize_t i = 0; i < n; ++i) {
             assign(PyList_GET_ITEM(ids, i), id);
             if (v.data != nullptr) v.data[i] = libsumo::Vehicle::getSpeed(id);
             pos.data[i] = libsumo::Vehicle::getLanePosition(id);
-            const std::string lane = libsumo::Vehicle::getLaneID(id);
-            PyObject* item = nullptr;
-            if (compare) {
-                PyObject* old = PyList_GET_ITEM(before, i);
-                Py_ssize_t m;
-                const char* p = PyUnicode_Check(old) ? PyUnicode_AsUTF8AndSize(old, &m) : nullptr;
-                if (p == nullptr) PyErr_Clear();
-                if (p != nullptr && static_cast<size_t>(m) == lane.size() &&
-                    lane.compare(0, lane.size(), p, static_cast<size_t>(m)) == 0) {
-                    Py_INCREF(old);
-                    item = old;
+            PyObject* old = compare ? PyList_GET_ITEM(before, i) : nullptr;
+            PyObject* lane = same_or_new(libsumo::Vehicle::getLaneID(id), old);
+            PyList_SET_ITEM(lanes, i, lane);  // the list's unset items are NULL: safe to drop
+            if (compare && lane != old) {
+                PyObject* k = PyLong_FromSsize_t(i);
+                if (k == nullptr || PyList_Append(moved, k) < 0) {
+                    Py_XDECREF(k);
+                    throw PythonError();
                 }
+                Py_DECREF(k);
             }
-            if (item == nullptr) {
-                item = PyUnicode_FromStringAndSize(lane.data(), static_cast<Py_ssize_t>(lane.size()));
-                if (item == nullptr) throw PythonError();
-            }
-            PyList_SET_ITEM(lanes, i, item);  // the list's unset items are NULL: safe to drop
         }
     });
     if (!ok) {
         Py_DECREF(lanes);
+        Py_DECREF(moved);
         return nullptr;
     }
-    return lanes;
+    PyObject* out = PyTuple_Pack(2, lanes, moved);
+    Py_DECREF(lanes);
+    Py_DECREF(moved);
+    return out;
+}
+
+// others(slot) -> ids: the vehicles on the road, in getIDList's order, that are not keys of
+// the dict `slot` (the controlled ones).
+PyObject* others(PyObject*, PyObject* slot) {
+    if (!PyDict_Check(slot)) {
+        PyErr_SetString(PyExc_TypeError, "expected a dict of the controlled vehicles");
+        return nullptr;
+    }
+    PyObject* out = PyList_New(0);
+    if (out == nullptr) return nullptr;
+    const bool ok = guarded([&] {
+        for (const std::string& vid : libsumo::Vehicle::getIDList()) {
+            PyObject* name = PyUnicode_FromStringAndSize(vid.data(), static_cast<Py_ssize_t>(vid.size()));
+            if (name == nullptr) throw PythonError();
+            const int mine = PyDict_Contains(slot, name);
+            if (mine < 0 || (mine == 0 && PyList_Append(out, name) < 0)) {
+                Py_DECREF(name);
+                throw PythonError();
+            }
+            Py_DECREF(name);
+        }
+    });
+    if (!ok) {
+        Py_DECREF(out);
+        return nullptr;
+    }
+    return out;
+}
+
+// route_ids(ids, before) -> routes: each vehicle's route id, `before`'s object where equal.
+PyObject* route_ids(PyObject*, PyObject* args) {
+    PyObject *ids, *before;
+    if (!PyArg_ParseTuple(args, "O!O!", &PyList_Type, &ids, &PyList_Type, &before)) return nullptr;
+    const Py_ssize_t n = PyList_GET_SIZE(ids);
+    const bool compare = PyList_GET_SIZE(before) == n;
+    PyObject* routes = PyList_New(n);
+    if (routes == nullptr) return nullptr;
+    std::string id;
+    const bool ok = guarded([&] {
+        for (Py_ssize_t i = 0; i < n; ++i) {
+            assign(PyList_GET_ITEM(ids, i), id);
+            PyObject* old = compare ? PyList_GET_ITEM(before, i) : nullptr;
+            PyList_SET_ITEM(routes, i, same_or_new(libsumo::Vehicle::getRouteID(id), old));
+        }
+    });
+    if (!ok) {
+        Py_DECREF(routes);
+        return nullptr;
+    }
+    return routes;
 }
 
 // set_speeds(ids, v_next, sent) -> count
@@ -132,8 +204,10 @@ PyObject* set_speeds(PyObject*, PyObject* args) {
     return ok ? PyLong_FromLong(count) : nullptr;
 }
 
-// allowed_speeds(ids, out): getAllowedSpeed of each vehicle into `out`.
-PyObject* allowed_speeds(PyObject*, PyObject* args) {
+// each(ids, out): get(id) of each id into `out` (allowed_speeds: vehicle.getAllowedSpeed of
+// vehicles; lane_max_speeds: lane.getMaxSpeed of lanes).
+template <double (*get)(const std::string&)>
+PyObject* each(PyObject*, PyObject* args) {
     PyObject *ids, *out_obj;
     if (!PyArg_ParseTuple(args, "O!O", &PyList_Type, &ids, &out_obj)) return nullptr;
     const Py_ssize_t n = PyList_GET_SIZE(ids);
@@ -143,7 +217,7 @@ PyObject* allowed_speeds(PyObject*, PyObject* args) {
     const bool ok = guarded([&] {
         for (Py_ssize_t i = 0; i < n; ++i) {
             assign(PyList_GET_ITEM(ids, i), id);
-            out.data[i] = libsumo::Vehicle::getAllowedSpeed(id);
+            out.data[i] = get(id);
         }
     });
     if (!ok) return nullptr;
@@ -162,9 +236,13 @@ PyObject* set_error(PyObject*, PyObject* cls) {
 }
 
 PyMethodDef methods[] = {
-    {"read", read, METH_VARARGS, "read(ids, before, v, pos) -> lanes"},
+    {"read", read, METH_VARARGS, "read(ids, before, v, pos) -> (lanes, moved)"},
+    {"others", others, METH_O, "others(slot) -> the vehicles on the road not in slot"},
+    {"route_ids", route_ids, METH_VARARGS, "route_ids(ids, before) -> routes"},
+    {"lane_max_speeds", each<libsumo::Lane::getMaxSpeed>, METH_VARARGS, "lane_max_speeds(lanes, out)"},
     {"set_speeds", set_speeds, METH_VARARGS, "set_speeds(ids, v_next, sent) -> count"},
-    {"allowed_speeds", allowed_speeds, METH_VARARGS, "allowed_speeds(ids, out)"},
+    {"allowed_speeds", each<libsumo::Vehicle::getAllowedSpeed>, METH_VARARGS,
+     "allowed_speeds(ids, out)"},
     {"set_error", set_error, METH_O, "set_error(cls): the class SUMO's errors are raised as"},
     {nullptr, nullptr, 0, nullptr},
 };
