@@ -186,6 +186,11 @@ def test_without_a_compiler_nothing_is_built_and_the_reason_is_told(tmp_path, mo
     assert fresh_load() is None
     assert compiled.reason().startswith("the C++ build failed")
     assert not [p for p in (tmp_path / "cache").rglob("*") if p.is_file()]
+    # an install without the source (a packaging error): said, not raised
+    monkeypatch.setattr(compiled, "SOURCE", tmp_path / "missing" / "_batch.cpp")
+    fresh_load.cache_clear()
+    assert fresh_load() is None
+    assert compiled.reason().startswith("no _batch.cpp")
 
 
 def test_a_built_module_is_loaded_again_without_building(tmp_path, monkeypatch, fresh_load):

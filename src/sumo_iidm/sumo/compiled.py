@@ -70,6 +70,8 @@ def _load():
     except ImportError as err:
         raise Unavailable(f"libsumo cannot be imported: {err}") from None
     library = Path(raw.__file__).resolve()
+    if not SOURCE.is_file():
+        raise Unavailable(f"no {SOURCE.name} beside {Path(__file__).name} (an incomplete install)")
     headers = _headers()
     python = Path(sysconfig.get_paths()["include"])
     if not (python / "Python.h").is_file():
