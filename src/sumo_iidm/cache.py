@@ -1,4 +1,5 @@
-"""Where the package keeps what it can rebuild: SUMO networks and numba's compiled kernels.
+"""Where the package keeps what it can rebuild: SUMO networks, numba's compiled kernels and
+the compiled libsumo calls (sumo/compiled.py).
 
 `SUMO_IIDM_CACHE` if set, else `$XDG_CACHE_HOME/sumo-iidm`, else `~/.cache/sumo-iidm`.
 
@@ -31,6 +32,15 @@ def _writable(path: Path) -> bool:
     return True
 
 
+def directory(name: str) -> Path:
+    """root()/name, made; the temporary directory's sumo-iidm-UID/name where root() is not
+    writable."""
+    path = root() / name
+    if not _writable(path):
+        path = Path(tempfile.gettempdir()) / f"sumo-iidm-{os.getuid()}" / name
+    return path
+
+
 def use_numba_cache_dir() -> None:
     """Point numba's cache at root()/numba, unless NUMBA_CACHE_DIR is set already.
 
@@ -39,9 +49,7 @@ def use_numba_cache_dir() -> None:
     """
     if os.environ.get("NUMBA_CACHE_DIR"):
         return
-    path = root() / "numba"
-    if not _writable(path):
-        path = Path(tempfile.gettempdir()) / f"sumo-iidm-{os.getuid()}" / "numba"
+    path = directory("numba")
     os.environ["NUMBA_CACHE_DIR"] = str(path)
     if "numba" in sys.modules:  # imported before us: numba read its config already
         from numba.core import config

@@ -29,7 +29,6 @@ import shutil
 import subprocess
 import sys
 import sysconfig
-import tempfile
 from pathlib import Path
 
 from .. import cache
@@ -81,7 +80,7 @@ def _load():
         raise Unavailable("no C++ compiler ($CXX or c++)")
     suffix = sysconfig.get_config_var("EXT_SUFFIX") or ".so"
     key = _key(library, headers, compiler, suffix)
-    target = _cache_dir() / key / f"_batch{suffix}"
+    target = cache.directory("compiled") / key / f"_batch{suffix}"
     if not target.is_file():
         _build(compiler, headers, python, library, target)
     spec = importlib.util.spec_from_file_location(f"{__package__}._batch", target)
@@ -124,16 +123,6 @@ def _key(library: Path, headers: Path, compiler: str, suffix: str) -> str:
     for part in (str(library), stat.st_size, stat.st_mtime_ns, compiler, suffix, sys.version):
         h.update(repr(part).encode())
     return h.hexdigest()[:20]
-
-
-def _cache_dir() -> Path:
-    path = cache.root() / "compiled"
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-        tempfile.TemporaryFile(dir=path).close()
-    except OSError:
-        path = Path(tempfile.gettempdir()) / f"sumo-iidm-{os.getuid()}" / "compiled"
-    return path
 
 
 def _build(compiler: str, headers: Path, python: Path, library: Path, target: Path) -> None:
