@@ -41,20 +41,23 @@ def _city_args(city, end):
 
 def test_the_compiled_calls_read_what_libsumos_getters_read(tmp_path, sumo_simulation):
     """Speeds, lane positions, lanes, allowed speeds and route ids of every vehicle on the
-    road (buses of SUMO's own model too), the limits of the lanes they are on, and the
-    vehicles on the road that the plugin does not drive, bit for bit, through 300 s of the
-    small city; an unchanged lane or route is the very object it was compared with, and the
-    lane changes are the indices where the lane differs."""
+    road (buses of SUMO's own model too), the limits of the lanes they are on, the
+    vehicles on the road that the plugin does not drive, and the states of all lights, bit
+    for bit, through 300 s of the small city; an unchanged lane, route or state is the very
+    object it was compared with, and the lane and light changes are the indices where they
+    differ."""
     module = _module()
     city = citynets.build("city", tmp_path, seed=1)
     import libsumo._libsumo as raw
 
-    checked = kept = changed = others = 0
+    checked = kept = changed = others = switched = 0
     with sumo_simulation(_city_args(city, 300), seed=1, vtypes={"private": "2d-iidm"}) as (
         api, plugin,
     ):  # fmt: skip
         before: list[str] = []
         routes: list[str] = []
+        tls = list(api.trafficlight.getIDList())
+        states = [""] * len(tls)
         while api.simulation.getTime() < 300.0:
             api.simulationStep()
             plugin.step()
@@ -89,11 +92,18 @@ def test_the_compiled_calls_read_what_libsumos_getters_read(tmp_path, sumo_simul
             assert all(a is b for a, b in zip(routes, old_routes) if a == b)
             not_mine = module.others(plugin.V.slot)
             assert not_mine == [i for i in ids if i not in plugin.V.slot]
+            was = list(states)
+            switch = module.light_states(tls, states)
+            assert states == [raw.trafficlight_getRedYellowGreenState(t) for t in tls]
+            assert switch == [k for k, state in enumerate(was) if state != states[k]]
+            assert all(a is b for a, b in zip(states, was) if a == b)
             checked += n
             others += len(not_mine)
+            switched += len(switch)
             before = lanes
     assert checked > 50_000 and kept > 10_000 and changed > 100, (checked, kept, changed)
     assert 0 < others < checked, (others, checked)
+    assert len(tls) < switched < 3000 * len(tls) / 10, (switched, len(tls))
 
 
 def test_set_speeds_commands_exactly_the_vehicles_whose_speed_changed(tmp_path,

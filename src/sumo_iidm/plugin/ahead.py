@@ -47,8 +47,9 @@ class Lights:
     and the codes of its link states as last read (GO_CODE past its links). `get_state`:
     trafficlight.getRedYellowGreenState."""
 
-    def __init__(self, get_state):
+    def __init__(self, get_state, batch=None):
         self.get_state = get_state
+        self.batch = batch  # the compiled calls (sumo/compiled.py), or None
         self.ids: list[str] = []  # index -> id
         self._index: dict[str, int] = {}
         self._state: list[str] = []  # index -> its state as last read
@@ -66,25 +67,35 @@ class Lights:
 
     def codes(self, V: Vehicles, near: np.ndarray) -> np.ndarray:
         """GO_CODE, YELLOW_CODE or RED_CODE per vehicle for its next light (GO_CODE without
-        one), reading the state of each light that a vehicle in `near` refers to, once."""
+        one), reading the state of each light that a vehicle in `near` refers to, once (with
+        the compiled calls: of every light met so far, in one call, where any is near)."""
         out = np.zeros(len(V), dtype=np.int8)
         tls = V["tls"]
         idx = np.flatnonzero(near & (tls >= 0))
         if not idx.size:
             return out
         k_of = tls[idx]
-        for k in set(k_of.tolist()):
-            state = self.get_state(self.ids[k])
-            if state != self._state[k]:  # rows are rewritten only where a state changed
-                self._state[k] = state
-                self._fit(len(state))
-                self._table[k] = GO_CODE  # a link beyond its light's state: no light
-                self._table[k, : len(state)] = _CODE[np.frombuffer(state.encode("ascii"),
-                                                                   np.uint8)]  # fmt: skip
+        if self.batch is not None:
+            # every light met so far, in one call: rows are rewritten where a state changed
+            for k in self.batch.light_states(self.ids, self._state):
+                self._write(k)
+        else:
+            for k in set(k_of.tolist()):
+                state = self.get_state(self.ids[k])
+                if state != self._state[k]:
+                    self._state[k] = state
+                    self._write(k)
         links = V["tls_link"][idx]
         valid = links < self._table.shape[1]
         out[idx[valid]] = self._table[k_of[valid], links[valid]]
         return out
+
+    def _write(self, k: int) -> None:
+        """The codes of light k's state as last read, by link."""
+        state = self._state[k]
+        self._fit(len(state))
+        self._table[k] = GO_CODE  # a link beyond its light's state: no light
+        self._table[k, : len(state)] = _CODE[np.frombuffer(state.encode("ascii"), np.uint8)]
 
     def _fit(self, links: int) -> None:
         """Room for a state of `links` links (a programme may have more than the last)."""
@@ -125,7 +136,7 @@ class Ahead:
         self.code = code  # lane id -> the sensor's lane number (sense.Sensor.code)
         self.horizon = float(horizon)  # m: nothing farther than this ahead is looked for
         self.has_tls = api.trafficlight.getIDCount() > 0
-        self.lights = Lights(self._fn["light_state"])
+        self.lights = Lights(self._fn["light_state"], self._fn["batch"])
         self._lane_index: dict[str, int] = {}  # a limit lane's id -> its limit_lane index
         self._lane_speed = np.empty(64)  # limit_lane index -> its limit, as in _speed
         self._length: dict[str, float] = {}

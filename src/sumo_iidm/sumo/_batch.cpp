@@ -13,6 +13,7 @@
 #include <vector>
 
 #include <libsumo/Lane.h>
+#include <libsumo/TrafficLight.h>
 #include <libsumo/Vehicle.h>
 
 namespace {
@@ -182,6 +183,45 @@ PyObject* route_ids(PyObject*, PyObject* args) {
     return routes;
 }
 
+// light_states(tls, states) -> changed
+// Each light's red-yellow-green state. Where it differs from its entry of the list `states`
+// (as long as `tls`), that entry is replaced; returns the indices of those that were.
+PyObject* light_states(PyObject*, PyObject* args) {
+    PyObject *tls, *states;
+    if (!PyArg_ParseTuple(args, "O!O!", &PyList_Type, &tls, &PyList_Type, &states)) return nullptr;
+    const Py_ssize_t n = PyList_GET_SIZE(tls);
+    if (PyList_GET_SIZE(states) != n) {
+        PyErr_SetString(PyExc_ValueError, "expected one state for each light");
+        return nullptr;
+    }
+    PyObject* changed = PyList_New(0);
+    if (changed == nullptr) return nullptr;
+    std::string id;
+    const bool ok = guarded([&] {
+        for (Py_ssize_t i = 0; i < n; ++i) {
+            assign(PyList_GET_ITEM(tls, i), id);
+            PyObject* old = PyList_GET_ITEM(states, i);
+            PyObject* state = same_or_new(libsumo::TrafficLight::getRedYellowGreenState(id), old);
+            if (state == old) {
+                Py_DECREF(state);
+                continue;
+            }
+            PyList_SetItem(states, i, state);  // steals the new state, drops the old one
+            PyObject* k = PyLong_FromSsize_t(i);
+            if (k == nullptr || PyList_Append(changed, k) < 0) {
+                Py_XDECREF(k);
+                throw PythonError();
+            }
+            Py_DECREF(k);
+        }
+    });
+    if (!ok) {
+        Py_DECREF(changed);
+        return nullptr;
+    }
+    return changed;
+}
+
 // set_speeds(ids, v_next, sent) -> count
 // setSpeed(ids[i], v_next[i]) wherever v_next[i] != sent[i] (NaN in `sent`: every one);
 // returns how many were sent.
@@ -240,6 +280,7 @@ PyMethodDef methods[] = {
     {"others", others, METH_O, "others(slot) -> the vehicles on the road not in slot"},
     {"route_ids", route_ids, METH_VARARGS, "route_ids(ids, before) -> routes"},
     {"lane_max_speeds", each<libsumo::Lane::getMaxSpeed>, METH_VARARGS, "lane_max_speeds(lanes, out)"},
+    {"light_states", light_states, METH_VARARGS, "light_states(tls, states) -> changed"},
     {"set_speeds", set_speeds, METH_VARARGS, "set_speeds(ids, v_next, sent) -> count"},
     {"allowed_speeds", each<libsumo::Vehicle::getAllowedSpeed>, METH_VARARGS,
      "allowed_speeds(ids, out)"},
