@@ -93,10 +93,14 @@ def test_the_compiled_calls_read_what_libsumos_getters_read(tmp_path, sumo_simul
             not_mine = module.others(plugin.V.slot)
             assert not_mine == [i for i in ids if i not in plugin.V.slot]
             was = list(states)
-            switch = module.light_states(tls, states)
-            assert states == [raw.trafficlight_getRedYellowGreenState(t) for t in tls]
-            assert switch == [k for k, state in enumerate(was) if state != states[k]]
+            which = list(range(0, len(tls), 2)) if n % 2 else list(range(len(tls)))
+            switch = module.light_states(tls, states, which)
+            assert [states[k] for k in which] == [
+                raw.trafficlight_getRedYellowGreenState(tls[k]) for k in which
+            ]
+            assert switch == [k for k in which if was[k] != states[k]]
             assert all(a is b for a, b in zip(states, was) if a == b)
+            assert all(states[k] is was[k] for k in range(len(tls)) if k not in which)
             checked += n
             others += len(not_mine)
             switched += len(switch)
@@ -144,6 +148,12 @@ def test_sumos_errors_are_raised_as_libsumos_exception_and_bad_arrays_are_refuse
             module.read(["nope"], [], np.empty(1), np.empty(1))
         with pytest.raises(api.TraCIException, match="'nope' is not known"):
             module.set_speeds(["nope"], np.ones(1), np.zeros(1))
+        with pytest.raises(api.TraCIException, match="'nope' is not known"):
+            module.light_states(["nope"], [""], [0])
+    with pytest.raises(IndexError, match="out of range"):
+        module.light_states(["a"], [""], [1])
+    with pytest.raises(ValueError, match="one state for each light"):
+        module.light_states(["a"], [], [0])
     with pytest.raises(TypeError, match="float64"):
         module.read(["a", "b"], [], np.empty(1), np.empty(2))
     with pytest.raises(TypeError, match="dict"):

@@ -67,24 +67,25 @@ class Lights:
 
     def codes(self, V: Vehicles, near: np.ndarray) -> np.ndarray:
         """GO_CODE, YELLOW_CODE or RED_CODE per vehicle for its next light (GO_CODE without
-        one), reading the state of each light that a vehicle in `near` refers to, once (with
-        the compiled calls: of every light met so far, in one call, where any is near)."""
+        one), reading the state of each light that a vehicle in `near` refers to, once."""
         out = np.zeros(len(V), dtype=np.int8)
         tls = V["tls"]
         idx = np.flatnonzero(near & (tls >= 0))
         if not idx.size:
             return out
         k_of = tls[idx]
-        if self.batch is not None:
-            # every light met so far, in one call: rows are rewritten where a state changed
-            for k in self.batch.light_states(self.ids, self._state):
-                self._write(k)
+        which = list(set(k_of.tolist()))
+        if self.batch is not None:  # the same reads in one call
+            changed = self.batch.light_states(self.ids, self._state, which)
         else:
-            for k in set(k_of.tolist()):
+            changed = []
+            for k in which:
                 state = self.get_state(self.ids[k])
                 if state != self._state[k]:
                     self._state[k] = state
-                    self._write(k)
+                    changed.append(k)
+        for k in changed:  # rows are rewritten only where a state changed
+            self._write(k)
         links = V["tls_link"][idx]
         valid = links < self._table.shape[1]
         out[idx[valid]] = self._table[k_of[valid], links[valid]]

@@ -183,12 +183,15 @@ PyObject* route_ids(PyObject*, PyObject* args) {
     return routes;
 }
 
-// light_states(tls, states) -> changed
-// Each light's red-yellow-green state. Where it differs from its entry of the list `states`
-// (as long as `tls`), that entry is replaced; returns the indices of those that were.
+// light_states(tls, states, which) -> changed
+// The red-yellow-green state of the lights tls[k] for each k in the list `which`. Where one
+// differs from states[k] (`states` as long as `tls`), that entry is replaced; returns those k.
 PyObject* light_states(PyObject*, PyObject* args) {
-    PyObject *tls, *states;
-    if (!PyArg_ParseTuple(args, "O!O!", &PyList_Type, &tls, &PyList_Type, &states)) return nullptr;
+    PyObject *tls, *states, *which;
+    if (!PyArg_ParseTuple(args, "O!O!O!", &PyList_Type, &tls, &PyList_Type, &states, &PyList_Type,
+                          &which)) {
+        return nullptr;
+    }
     const Py_ssize_t n = PyList_GET_SIZE(tls);
     if (PyList_GET_SIZE(states) != n) {
         PyErr_SetString(PyExc_ValueError, "expected one state for each light");
@@ -198,21 +201,23 @@ PyObject* light_states(PyObject*, PyObject* args) {
     if (changed == nullptr) return nullptr;
     std::string id;
     const bool ok = guarded([&] {
-        for (Py_ssize_t i = 0; i < n; ++i) {
-            assign(PyList_GET_ITEM(tls, i), id);
-            PyObject* old = PyList_GET_ITEM(states, i);
+        for (Py_ssize_t j = 0; j < PyList_GET_SIZE(which); ++j) {
+            PyObject* kobj = PyList_GET_ITEM(which, j);
+            const Py_ssize_t k = PyLong_AsSsize_t(kobj);
+            if (k == -1 && PyErr_Occurred()) throw PythonError();
+            if (k < 0 || k >= n) {
+                PyErr_SetString(PyExc_IndexError, "a light's index out of range");
+                throw PythonError();
+            }
+            assign(PyList_GET_ITEM(tls, k), id);
+            PyObject* old = PyList_GET_ITEM(states, k);
             PyObject* state = same_or_new(libsumo::TrafficLight::getRedYellowGreenState(id), old);
             if (state == old) {
                 Py_DECREF(state);
                 continue;
             }
-            PyList_SetItem(states, i, state);  // steals the new state, drops the old one
-            PyObject* k = PyLong_FromSsize_t(i);
-            if (k == nullptr || PyList_Append(changed, k) < 0) {
-                Py_XDECREF(k);
-                throw PythonError();
-            }
-            Py_DECREF(k);
+            PyList_SetItem(states, k, state);  // steals the new state, drops the old one
+            if (PyList_Append(changed, kobj) < 0) throw PythonError();
         }
     });
     if (!ok) {
@@ -280,7 +285,7 @@ PyMethodDef methods[] = {
     {"others", others, METH_O, "others(slot) -> the vehicles on the road not in slot"},
     {"route_ids", route_ids, METH_VARARGS, "route_ids(ids, before) -> routes"},
     {"lane_max_speeds", each<libsumo::Lane::getMaxSpeed>, METH_VARARGS, "lane_max_speeds(lanes, out)"},
-    {"light_states", light_states, METH_VARARGS, "light_states(tls, states) -> changed"},
+    {"light_states", light_states, METH_VARARGS, "light_states(tls, states, which) -> changed"},
     {"set_speeds", set_speeds, METH_VARARGS, "set_speeds(ids, v_next, sent) -> count"},
     {"allowed_speeds", each<libsumo::Vehicle::getAllowedSpeed>, METH_VARARGS,
      "allowed_speeds(ids, out)"},
