@@ -42,10 +42,10 @@ def _city_args(city, end):
 def test_the_compiled_calls_read_what_libsumos_getters_read(tmp_path, sumo_simulation):
     """Speeds, lane positions, lanes, allowed speeds and route ids of every vehicle on the
     road (buses of SUMO's own model too), the limits of the lanes they are on, the
-    vehicles on the road that the plugin does not drive, and the states of all lights, bit
-    for bit, through 300 s of the small city; an unchanged lane, route or state is the very
-    object it was compared with, and the lane and light changes are the indices where they
-    differ."""
+    vehicles on the road that the plugin does not drive, and the states of the lights
+    asked for (all, or every second one), bit for bit, through 300 s of the small city; an
+    unchanged lane, route or state is the very object it was compared with, and the lane
+    and light changes are the indices where they differ."""
     module = _module()
     city = citynets.build("city", tmp_path, seed=1)
     import libsumo._libsumo as raw

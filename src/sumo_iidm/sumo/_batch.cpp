@@ -1,5 +1,6 @@
 // Per-vehicle libsumo calls for a whole fleet in one Python call (compiled.py builds and
-// loads this module; plugin/sense.py, plugin/controller.py and controller.py use it).
+// loads this module; plugin/sense.py, plugin/ahead.py, plugin/controller.py and
+// controller.py use it).
 //
 // It links against the `_libsumo.so` that Python's libsumo has loaded, so it calls the very
 // simulation that Python drives. Each Python call of a libsumo getter costs a frame, an

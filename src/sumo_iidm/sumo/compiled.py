@@ -5,8 +5,8 @@ frame, argument tuple and float object; SUMO's own lookup is a third of it (meas
 the 5,000-vehicle motorway of tools/bench_plugin.py: three getters 4.4 ms a step, the
 same calls from C++ 1.8 ms; setSpeed 4.0 ms against 1.1 ms). `_batch.cpp` makes those
 calls for the whole fleet in one Python call each: the plugin's reads and speeds
-(plugin/sense.py, plugin/controller.py), and the speeds of the bundled scenarios' SUMO
-backend (controller.py).
+(plugin/sense.py, plugin/controller.py), its once-a-second check and the lights' states
+(plugin/ahead.py), and the speeds of the bundled scenarios' SUMO backend (controller.py).
 
 It links against the `_libsumo.so` that Python's libsumo has loaded (the dynamic loader
 maps a library once, so both call one simulation), and uses libsumo's headers from the
