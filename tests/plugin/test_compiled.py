@@ -40,8 +40,8 @@ def _city_args(city, end):
 
 
 def test_the_compiled_calls_read_what_libsumos_getters_read(tmp_path, sumo_simulation):
-    """Speeds, lane positions, lanes, allowed speeds and route ids of every vehicle on the
-    road (buses of SUMO's own model too), the limits of the lanes they are on, the
+    """Speeds, lane positions, lanes, allowed speeds, lengths and route ids of every vehicle
+    on the road (buses of SUMO's own model too), the limits of the lanes they are on, the
     vehicles on the road that the plugin does not drive, and the states of the lights
     asked for (all, or every second one), bit for bit, through 300 s of the small city; an
     unchanged lane, route or state is the very object it was compared with, and the lane
@@ -67,6 +67,9 @@ def test_the_compiled_calls_read_what_libsumos_getters_read(tmp_path, sumo_simul
             old = before if len(before) == n else []
             lanes, moved = module.read(ids, old, v, pos)
             module.allowed_speeds(ids, allowed)
+            lengths = np.empty(n)
+            module.lengths(ids, lengths)
+            assert lengths.tolist() == [raw.vehicle_getLength(i) for i in ids]
             assert v.tobytes() == np.array([raw.vehicle_getSpeed(i) for i in ids]).tobytes()
             assert (
                 pos.tobytes() == np.array([raw.vehicle_getLanePosition(i) for i in ids]).tobytes()

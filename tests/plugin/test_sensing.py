@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from sumo_iidm.plugin.ahead import Path
-from sumo_iidm.plugin.sense import ASK, NOTHING, first_on_path
+from sumo_iidm.plugin.sense import ASK, NOTHING, first_on_path, lane_leaders
 from sumo_iidm.plugin.vehicles import PATH_STORE, Vehicles
 from sumo_iidm.sumo import citynets
 
@@ -123,6 +123,55 @@ def test_the_compiled_path_search_finds_what_a_plain_loop_over_each_path_finds()
             assert (int(found[i]), float(gap[i])) == want, (i, paths[i])
             verdicts.add("leader" if want[0] >= 0 else want[0])
     assert verdicts == {"leader", -1, -2}  # every verdict met
+
+
+def _lane_leaders_by_lexsort(code, pos_all, v_all, length, n, n_codes):
+    """The sort as numpy writes it: np.lexsort, then neighbours in that order."""
+    order = np.lexsort((pos_all, code))
+    c = code[order]
+    same = c[1:] == c[:-1]
+    on_lane = c >= 0
+    k = np.flatnonzero(same & on_lane[:-1] & (order[:-1] < n))
+    fol, lead = order[k], order[k + 1]
+    d, dv, leader = np.full(n, np.inf), np.zeros(n), np.full(n, -1)
+    d[fol] = (pos_all[lead] - length[lead]) - pos_all[fol]
+    dv[fol] = v_all[lead] - v_all[fol]
+    leader[fol] = lead
+    last = np.ones(c.shape[0], dtype=bool)
+    last[:-1] = ~same
+    first = np.ones(c.shape[0], dtype=bool)
+    first[1:] = ~same
+    first &= on_lane
+    rearmost = np.full(n_codes, -1, dtype=np.int64)
+    rearmost[c[first]] = order[first]
+    fronts = order[last & on_lane]
+    return d, dv, leader, fronts[fronts < n], rearmost
+
+
+def test_the_compiled_lane_sort_finds_what_numpys_lexsort_finds():
+    """Random fleets of controlled vehicles and others on few lanes, with equal positions
+    (ties keep the index order) and vehicles on no lane (-1): the compiled sort gives every
+    leader, gap, speed difference, lane front and lane's rearmost vehicle of np.lexsort's
+    order, bit for bit."""
+    rng = np.random.default_rng(11)
+    ties = 0
+    for _case in range(200):
+        m = int(rng.integers(1, 60))
+        n = int(rng.integers(1, m + 1))
+        code = rng.integers(-1, 8, m)
+        pos_all = np.round(rng.uniform(-5.0, 100.0, m), int(rng.integers(0, 2)))
+        v_all = rng.uniform(0.0, 20.0, m)
+        length = rng.uniform(3.0, 15.0, m)
+        ties += m - len(set(zip(code.tolist(), pos_all.tolist(), strict=True)))
+        d, dv, lead = np.full(n, np.inf), np.zeros(n), np.full(n, -1, dtype=np.int64)
+        fronts, rearmost = lane_leaders(code, pos_all, v_all, length, n, 9, d, dv, lead)
+        want = _lane_leaders_by_lexsort(code, pos_all, v_all, length, n, 9)
+        assert d.tobytes() == want[0].tobytes()
+        assert dv.tobytes() == want[1].tobytes()
+        assert lead.tolist() == want[2].tolist()
+        assert fronts.tolist() == want[3].tolist()
+        assert rearmost.tolist() == want[4].tolist()
+    assert ties > 50, ties  # equal (lane, position) pairs were met
 
 
 def test_the_path_store_keeps_each_vehicles_last_path_through_removals_and_compaction():

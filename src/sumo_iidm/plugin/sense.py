@@ -169,6 +169,53 @@ def first_on_path(fronts, code, lane_code, lo, hi, ends, codes, starts, pos_all,
     return found, gap
 
 
+@numba.njit(cache=True, error_model="numpy")
+def rears_on_entry(code, pos_all, length, entry_code):
+    """The indices of the vehicles whose front is on a junction's first internal lane
+    (`entry_code[lane] >= 0`), within MAX_LENGTH of its start, and whose rear is still on
+    the lane before it (front position - `length` < 0), ascending."""
+    out = np.empty(code.shape[0], dtype=np.int64)
+    k = 0
+    for j in range(code.shape[0]):
+        c = code[j]
+        if pos_all[j] < MAX_LENGTH and c >= 0 and entry_code[c] >= 0 and pos_all[j] - length[j] < 0.0:
+            out[k] = j
+            k += 1
+    return out[:k]
+
+
+@numba.njit(cache=True, error_model="numpy")
+def lane_leaders(code, pos_all, v_all, length, n, n_codes, d, dv, lead):
+    """Every vehicle sorted by (lane number `code`, position), ties in index order; -1: on
+    no lane. Each controlled vehicle (index < n) behind another on its lane gets that one
+    as its leader, in place: `lead` its index, `d` the gap from the leader's back
+    (position - `length`), `dv` the speed difference. Returns the controlled lane fronts in
+    that order and each lane number's rearmost vehicle (-1: none)."""
+    by_pos = np.argsort(pos_all, kind="mergesort")  # stable: as np.lexsort((pos, code))
+    order = by_pos[np.argsort(code[by_pos], kind="mergesort")]
+    m = order.shape[0]
+    rearmost = np.full(n_codes, -1, dtype=np.int64)
+    fronts = np.empty(m, dtype=np.int64)
+    k = 0
+    for t in range(m):
+        i = order[t]
+        c = code[i]
+        if c < 0:
+            continue
+        if t == 0 or code[order[t - 1]] != c:
+            rearmost[c] = i
+        if t + 1 < m and code[order[t + 1]] == c:
+            if i < n:
+                j = order[t + 1]
+                d[i] = (pos_all[j] - length[j]) - pos_all[i]
+                dv[i] = v_all[j] - v_all[i]
+                lead[i] = j
+        elif i < n:
+            fronts[k] = i
+            k += 1
+    return fronts[:k], rearmost
+
+
 class Sensor:
     """Reads the controlled vehicles each step (see the module docstring). It keeps one
     number per lane it has seen, so that vehicles can be sorted by (lane, position)."""
@@ -255,92 +302,71 @@ class Sensor:
         code = V["lane_code"].copy()
         for i in moved:
             code[i] = self.code(lanes[i])
-        everyone = ids
-        pos_all = pos
+        everyone, pos_all, v_all, length = ids, pos, v, V["length"]
         if batch is not None:
             others = batch.others(V.slot)
         else:
             on_road = fn["all"]()
             others = (list(itertools.filterfalse(V.slot.__contains__, on_road))
                       if len(on_road) > n else [])  # fmt: skip
-        if others:  # others on the road
+        if others:  # others on the road: SUMO's speeds and lengths
             everyone = ids + others
+            m = len(others)
             if batch is not None:
-                pos_others = np.empty(len(others))
-                lanes_others, _ = batch.read(others, [], None, pos_others)
+                pos_others, v_others, length_others = np.empty(m), np.empty(m), np.empty(m)
+                lanes_others, _ = batch.read(others, [], v_others, pos_others)
+                batch.lengths(others, length_others)
             else:
-                pos_others = np.fromiter(map(lane_pos, others), np.float64, len(others))
+                pos_others = np.fromiter(map(lane_pos, others), np.float64, m)
                 lanes_others = list(map(lane_of, others))
+                v_others = np.fromiter(map(fn["speed"], others), np.float64, m)
+                length_others = np.fromiter(map(fn["length"], others), np.float64, m)
             pos_all = np.concatenate((pos, pos_others))
+            v_all = np.concatenate((v, v_others))
+            length = np.concatenate((length, length_others))
             code = np.concatenate((code, self._codes(lanes_others)))
-        length = V["length"]
         if self.entries:
-            everyone, pos_all, code = self._rears(everyone, pos_all, code, length, n)
-        order = np.lexsort((pos_all, code))
-        c = code[order]
-        same = c[1:] == c[:-1]
-        on_lane = c >= 0
-        # A vehicle's leader on its own lane is the next one in that order.
-        k = np.flatnonzero(same & on_lane[:-1] & (order[:-1] < n))
-        fol, lead = order[k], order[k + 1]
-        d[fol] = self._backs(lead, pos_all, length, everyone, n) - pos[fol]
-        dv[fol] = self._speeds(lead, v, everyone, n) - v[fol]
+            everyone, pos_all, v_all, length, code = self._rears(everyone, pos_all, v_all,
+                                                                 length, code, n)  # fmt: skip
+        lead = np.full(n, -1, dtype=np.int64)
+        fronts, rearmost = lane_leaders(code, pos_all, v_all, length, n, len(self._code), d,
+                                        dv, lead)  # fmt: skip
         names = np.array(everyone, dtype=object)
-        leaders[fol] = names[lead]
+        fol = np.flatnonzero(lead >= 0)
+        leaders[fol] = names[lead[fol]]
         # The front vehicle of each lane looks along its path, at each lane's rearmost one.
-        last = np.ones(c.shape[0], dtype=bool)
-        last[:-1] = ~same
-        first = np.ones(c.shape[0], dtype=bool)
-        first[1:] = ~same
-        first &= on_lane
-        rearmost = np.full(len(self._code), -1, dtype=np.int64)  # lane number -> its rearmost
-        rearmost[c[first]] = order[first]
-        fronts = order[last & on_lane]
-        ask = self._walk(fronts[fronts < n], V, code, pos_all, v, names, rearmost, leaders,
+        ask = self._walk(fronts, V, code, pos_all, v_all, length, names, rearmost, leaders,
                          d, dv)  # fmt: skip
         self._ask(ask, V, lanes, v, leaders, d, dv)
         return r
 
-    def _rears(self, everyone, pos_all, code, length, n):
+    def _rears(self, everyone, pos_all, v_all, length, code, n):
         """Add the vehicles whose rear is still on the lane before the junction they entered
-        to that lane, at their position past its end (as others: index >= n)."""
-        j = np.flatnonzero((pos_all < MAX_LENGTH) & (code >= 0))
-        j = j[self._entry_code[code[j]] >= 0]  # on a junction's first internal lane
+        to that lane, at their position past its end (as others: index >= n, with SUMO's
+        length)."""
+        j = rears_on_entry(code, pos_all, length, self._entry_code)
         if not j.size:
-            return everyone, pos_all, code
-        j = j[self._backs(j, pos_all, length, everyone, n) < 0.0]
-        if not j.size:
-            return everyone, pos_all, code
+            return everyone, pos_all, v_all, length, code
         lanes = code[j]
+        get_length = self.fn["length"]
+        mine = j < n
+        length_j = length[j]
+        for k in np.flatnonzero(mine).tolist():
+            length_j[k] = get_length(everyone[j[k]])
         return (everyone + [everyone[x] for x in j.tolist()],
                 np.concatenate((pos_all, self._entry_length[lanes] + pos_all[j])),
+                np.concatenate((v_all, v_all[j])),
+                np.concatenate((length, length_j)),
                 np.concatenate((code, self._entry_code[lanes])))  # fmt: skip
 
-    def _backs(self, j: np.ndarray, pos_all, length, everyone, n) -> np.ndarray:
-        """Back positions of vehicles j (controlled: their lengths; others: SUMO's)."""
-        out = pos_all[j].copy()
-        mine = j < n
-        out[mine] -= length[j[mine]]
-        get_length = self.fn["length"]
-        for k in np.flatnonzero(~mine).tolist():
-            out[k] -= get_length(everyone[j[k]])
-        return out
-
-    def _speeds(self, j: np.ndarray, v, everyone, n) -> np.ndarray:
-        out = np.empty(j.shape[0])
-        mine = j < n
-        out[mine] = v[j[mine]]
-        get_speed = self.fn["speed"]
-        for k in np.flatnonzero(~mine).tolist():
-            out[k] = get_speed(everyone[j[k]])
-        return out
-
-    def _walk(self, fronts, V, code, pos_all, v, names, rearmost, leaders, d, dv) -> list:
+    def _walk(self, fronts, V, code, pos_all, v_all, length, names, rearmost, leaders, d,
+              dv) -> list:  # fmt: skip
         """The leaders of the controlled lane fronts `fronts` (slots, on lanes numbered
         `code` now), by `first_on_path` (`rearmost`: each lane's number -> its rearmost
-        vehicle, an index into `names`, the controlled ones first; -1: none). Returns those
-        SUMO's getLeader must find."""
+        vehicle, an index into `names`, the controlled ones first; `v_all` and `length`
+        their speeds and lengths; -1: none). Returns those SUMO's getLeader must find."""
         n = len(V)
+        v = v_all[:n]
         found, gap = first_on_path(
             fronts, code, V["lane_code"], V["path_lo"], V["path_hi"], V["path_end"],
             V.path_codes, V.path_starts, pos_all, V["length"], rearmost, self.lookahead)  # fmt: skip
@@ -348,15 +374,14 @@ class Sensor:
         mine = (found >= 0) & (found < n)
         i, j = fronts[mine], found[mine]
         leaders[i], d[i], dv[i] = names[j], gap[mine], v[j] - v[i]
-        # another leader: SUMO's length and speed; `gap` holds the start of its lane
-        get_length, get_speed = self.fn["length"], self.fn["speed"]
+        # another leader: `gap` holds the start of its lane
         for k in np.flatnonzero(found >= n).tolist():
             i, j = int(fronts[k]), int(found[k])
-            g = float(gap[k]) + float(pos_all[j]) - get_length(names[j]) - float(pos_all[i])
+            g = float(gap[k]) + float(pos_all[j]) - float(length[j]) - float(pos_all[i])
             if g <= 0.0:
                 ask.append(i)
             elif g <= self.lookahead:
-                leaders[i], d[i], dv[i] = names[j], g, get_speed(names[j]) - v[i]
+                leaders[i], d[i], dv[i] = names[j], g, float(v_all[j]) - v[i]
         return ask
 
     def _ask(self, ask, V, lanes, v, leaders, d, dv) -> None:

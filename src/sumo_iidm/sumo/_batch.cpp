@@ -250,8 +250,8 @@ PyObject* set_speeds(PyObject*, PyObject* args) {
     return ok ? PyLong_FromLong(count) : nullptr;
 }
 
-// each(ids, out): get(id) of each id into `out` (allowed_speeds: vehicle.getAllowedSpeed of
-// vehicles; lane_max_speeds: lane.getMaxSpeed of lanes).
+// each(ids, out): get(id) of each id into `out` (allowed_speeds: vehicle.getAllowedSpeed and
+// lengths: vehicle.getLength of vehicles; lane_max_speeds: lane.getMaxSpeed of lanes).
 template <double (*get)(const std::string&)>
 PyObject* each(PyObject*, PyObject* args) {
     PyObject *ids, *out_obj;
@@ -290,6 +290,7 @@ PyMethodDef methods[] = {
     {"set_speeds", set_speeds, METH_VARARGS, "set_speeds(ids, v_next, sent) -> count"},
     {"allowed_speeds", each<libsumo::Vehicle::getAllowedSpeed>, METH_VARARGS,
      "allowed_speeds(ids, out)"},
+    {"lengths", each<libsumo::Vehicle::getLength>, METH_VARARGS, "lengths(ids, out)"},
     {"set_error", set_error, METH_O, "set_error(cls): the class SUMO's errors are raised as"},
     {nullptr, nullptr, 0, nullptr},
 };
