@@ -4,9 +4,9 @@ Three getters per vehicle (speed, lane, lane position), made for the whole fleet
 call of the compiled module (sumo/compiled.py), or where it is not available each mapped
 over the fleet with libsumo's raw functions, which skip a Python frame per call; the
 allowed speed is read where the lane changed, and for every vehicle once a second. The
-leader: on the vehicle's own lane it is the next vehicle of the lane's list
-(`lane.getLastStepVehicleIDs`, ordered by position), with the gap from the two positions
-and the leader's length; only the front vehicle of each lane asks SUMO's `getLeader`,
+leader: on the vehicle's own lane it is the next vehicle in front, all vehicles on the road
+sorted by lane and position in one compiled pass (`lane_leaders`), with the gap from the two
+positions and the leader's length; only the front vehicle of each lane asks SUMO's `getLeader`,
 whose search beyond the lane end, across junctions, costs several times a plain getter
 (measured in a city: 2.5-4 us against 0.2 us).
 On a lane both give the same leader and gap (to rounding: 103 of 103 pairs checked in a
