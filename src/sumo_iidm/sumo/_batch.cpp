@@ -83,7 +83,7 @@ PyObject* same_or_new(const std::string& value, PyObject* old) {
 }
 
 // read(ids, before, v, pos) -> (lanes, moved)
-// Speeds into `v` (unless None) and lane positions into `pos`. Returns the lane ids, where a
+// Speeds into `v` and lane positions into `pos`. Returns the lane ids, where a
 // vehicle's lane equals its entry of `before` (a list as long as `ids`, or empty) as that very
 // object, and the indices whose lane differs from `before` (none if `before` is empty).
 PyObject* read(PyObject*, PyObject* args) {
@@ -95,7 +95,7 @@ PyObject* read(PyObject*, PyObject* args) {
     const Py_ssize_t n = PyList_GET_SIZE(ids);
     const bool compare = PyList_GET_SIZE(before) == n;
     Doubles v, pos;
-    if ((v_obj != Py_None && !v.get(v_obj, n)) || !pos.get(pos_obj, n)) return nullptr;
+    if (!v.get(v_obj, n) || !pos.get(pos_obj, n)) return nullptr;
     PyObject* lanes = PyList_New(n);
     if (lanes == nullptr) return nullptr;
     PyObject* moved = PyList_New(0);
@@ -107,7 +107,7 @@ PyObject* read(PyObject*, PyObject* args) {
     const bool ok = guarded([&] {
         for (Py_ssize_t i = 0; i < n; ++i) {
             assign(PyList_GET_ITEM(ids, i), id);
-            if (v.data != nullptr) v.data[i] = libsumo::Vehicle::getSpeed(id);
+            v.data[i] = libsumo::Vehicle::getSpeed(id);
             pos.data[i] = libsumo::Vehicle::getLanePosition(id);
             PyObject* old = compare ? PyList_GET_ITEM(before, i) : nullptr;
             PyObject* lane = same_or_new(libsumo::Vehicle::getLaneID(id), old);
